@@ -107,6 +107,41 @@ class MeasuredIAS:
         """Number of line intervals."""
         return int(self.speed.size)
 
+    def without_drift(self, lines_per_period: int, degree: int = 2) -> tuple[MeasuredIAS, float]:
+        """The record with a slow drift of its mean speed divided out, and the drift [%].
+
+        The mean IAS of each whole excitation period (which holds every periodic component
+        of the gear set whole, so none leaks into it) is fitted by a polynomial of
+        ``degree`` in the line number, at most one less than the periods; every interval is
+        scaled by ``mean / trend``. Scaling rather than subtracting: the IAS of a carrier
+        turning at Omega is ``Omega (1 + d theta_c / d phi)``, so its fluctuation scales with
+        the speed. Without this, a speed drifting by 1 % over the record put 0.09 rad/s into
+        the period scatter (the noise estimate) against a 0.05 rad/s fluctuation.
+
+        Returns
+        -------
+        (MeasuredIAS, float)
+            The corrected record, and the trend's peak-to-peak change [% of the mean]
+            (0 when the record holds fewer than three whole periods: nothing is changed).
+        """
+        lines = int(lines_per_period)
+        periods = self.size // lines
+        if periods < 3:
+            return self, 0.0
+        means = self.speed[: periods * lines].reshape(periods, lines).mean(axis=1)
+        centres = self.end_line[0] + lines * (np.arange(periods) + 0.5) - 0.5
+        order = min(int(degree), periods - 1)
+        span = float(self.end_line[-1] - self.end_line[0]) or 1.0
+        origin = float(self.end_line[0])
+        coefficients = np.polyfit((centres - origin) / span, means, order)
+        trend = np.polyval(coefficients, (self.end_line - origin) / span)
+        mean = float(self.speed.mean())
+        if not (np.isfinite(trend).all() and (trend > 0).all()):
+            return self, math.nan
+        drift = 100.0 * float(trend.max() - trend.min()) / mean
+        corrected = self.speed * (mean / trend)
+        return MeasuredIAS(corrected, self.end_line, self.ppr, self.source), drift
+
     @property
     def revolutions(self) -> float:
         """Carrier revolutions spanned [-]."""

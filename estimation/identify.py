@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
+from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES, PlanetaryModel
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
@@ -41,14 +41,39 @@ from .observation import EncoderObservation
 from .periodic_fit import PeriodicModel, PeriodicResiduals, lines_per_period
 from .problem import DEFAULT_NUISANCE, NUISANCE_UNKNOWNS, EstimationProblem
 from .reporting import condition_estimates, symmetry_of
-from .result import CandidateFit, ConvergenceError, Identification
+from .result import Adequacy, CandidateFit, ConvergenceError, Identification
 from .selection import CRITERIA, compare
 from .solve import GaussNewtonSettings
 from .uncertainty import correlation, covariance
 
-__all__ = ["MODES", "IdentificationSettings", "Identifier", "candidate_fit", "identify"]
+__all__ = [
+    "ADEQUACY_THRESHOLD",
+    "INCONCLUSIVE",
+    "MODES",
+    "IdentificationSettings",
+    "Identifier",
+    "candidate_fit",
+    "identify",
+]
 
 MODES = ("periodic", "multiple_shooting")
+
+ADEQUACY_THRESHOLD = 1.5
+"""Default largest residual-to-noise ratio of an adequate model [-].
+
+The ratio ``sqrt(chi2 / dof)`` of a model that explains the recording is 1 within
+``sqrt(1/(2 dof))`` (0.03 for the 625 phases of the paper's set): 1.5 is far outside what the
+noise makes, and below what a scenario that is wrong shows (a 30 mm gearbox fitted with the
+20 mm scenario and no stiffness factor: 7.7; issue 9)."""
+
+FACTOR_RANGE = 1.6
+"""The mesh stiffness factor's coarse search spans ``[1/1.6, 1.6]`` [-]."""
+
+FACTOR_GRID = 21
+"""Points of that search, equally spaced in the logarithm (about 5 % apart) [-]."""
+
+INCONCLUSIVE = "inconclusive"
+"""The verdict when even the best-fitting candidate does not explain the recording."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +105,12 @@ class IdentificationSettings:
         Threads for the finite-difference integrations.
     node_lines : int or None
         Lines per shooting interval (multiple shooting; default one excitation period).
+    adequacy_threshold : float
+        Largest ``residual_over_noise`` of an adequate model [-] (see
+        :meth:`Identifier.adequacy`).
+    remove_drift : bool
+        Divide a slow drift of the mean speed out of the record before the period average
+        (periodic mode; :meth:`.data.MeasuredIAS.without_drift`).
     """
 
     mode: str = "periodic"
@@ -92,8 +123,21 @@ class IdentificationSettings:
     jit: bool = True
     threads: int = 2
     node_lines: int | None = None
+    adequacy_threshold: float = ADEQUACY_THRESHOLD
+    remove_drift: bool = True
 
     def __post_init__(self) -> None:
+        if not (
+            isinstance(self.adequacy_threshold, int | float)
+            and math.isfinite(self.adequacy_threshold)
+            and self.adequacy_threshold > 1.0
+        ):
+            raise ValueError(f"adequacy_threshold={self.adequacy_threshold!r} must be > 1")
+        if self.nuisance is None or not tuple(self.nuisance):
+            raise ValueError(
+                f"nuisance={self.nuisance!r} is empty: at least input_speed and load_torque "
+                "must be estimated (the operating point is never known exactly)"
+            )
         if self.mode not in MODES:
             raise ValueError(f"mode={self.mode!r} is not one of {MODES}")
         if self.criterion not in CRITERIA:
@@ -158,27 +202,96 @@ class Identifier:
         the healthy model's orbit at the reference, with the amplitude fitted (the load); the
         best shift is returned.
         """
+        return self.coarse_search(data, reference, factors=None)[0]
+
+    def coarse_search(self, data: MeasuredIAS, reference: dict, factors=None):
+        """The whole-line shift, the mesh stiffness factor and the load to start from.
+
+        For each factor on a grid (``factors``; None: the reference's alone) the healthy
+        model's orbit at the reference is predicted (integrated from the static state over
+        three periods, on threads; the paper's set contracts by 1e-4 a period) and, for
+        each whole-line shift within half a mesh cycle, compared with the period average
+        with its amplitude fitted: the equations are homogeneous in (state, load), so the
+        IAS fluctuation is proportional to the load and the best load of each pair is a
+        linear least-squares gain. Why a grid over the factor: a stiffness off by 15 %
+        moves the set's resonances across the mesh harmonics and changes the carrier IAS by
+        as much as the IAS itself (0.037 against 0.039 rad/s rms on paper/sun_fault with a
+        23 mm face width fitted by the 20 mm scenario, measured); Gauss-Newton from factor 1
+        then stopped at a residual 30 times the noise, load 60 N m for 75.
+
+        Returns
+        -------
+        (shift, factor, load) : (int, float, float)
+            Lines [-], the factor [-] and the load [N m].
+        """
         average = data.periodic_average(self.lines).mean
-        p = np.array([reference[n] for n in PARAMETER_NAMES])
-        predicted, _ = self.periodic.predict(p, reference["encoder_offset"])
-        predicted = predicted - predicted.mean()
         measured = average - average.mean()
         half = self.ppr // (2 * self.model.params.gearset.ring_teeth)
-        best, best_cost = 0, math.inf
-        norm = float(predicted @ predicted)
-        for shift in range(-half, half + 1):
-            # phases (line + shift) mod L: element j holds the lines that were j - shift
-            moved = np.roll(measured, shift)
-            gain = float(moved @ predicted) / norm if norm > 0 else 0.0
-            cost = float(np.sum((moved - gain * predicted) ** 2))
-            if gain > 0 and cost < best_cost:
-                best, best_cost = shift, cost
+        names = PARAMETER_NAMES
+        base = np.array([reference[n] for n in names])
+        grid = [float(reference["mesh_stiffness_factor"])] if factors is None else list(factors)
+        ps = []
+        for factor in grid:
+            p = base.copy()
+            p[PARAMETER_INDEX["mesh_stiffness_factor"]] = factor
+            ps.append(p)
+        offset = reference["encoder_offset"]
+        starts = [self.model.static_initial_state(p) for p in ps]
+        predictions, _ = self.periodic.predict_from(ps, [offset] * len(ps), starts, 3)
+        load = float(reference["load_torque"])
+        best = (0, grid[0], load)
+        best_cost = math.inf
+        for factor, predicted in zip(grid, predictions, strict=True):
+            predicted = predicted - predicted.mean()
+            norm = float(predicted @ predicted)
+            if not (norm > 0 and np.isfinite(norm)):
+                continue
+            for shift in range(-half, half + 1):
+                # phases (line + shift) mod L: element j holds the lines that were j - shift
+                moved = np.roll(measured, shift)
+                gain = float(moved @ predicted) / norm
+                cost = float(np.sum((moved - gain * predicted) ** 2))
+                if gain > 0 and cost < best_cost:
+                    best, best_cost = (shift, factor, gain * load), cost
         return best
 
-    def _residuals(self, problem, average, scale, warm=None) -> PeriodicResiduals:
-        res = PeriodicResiduals(problem, self.periodic, average, scale)
+    def _residuals(self, problem, average, scale, warm=None, floor=0.0) -> PeriodicResiduals:
+        res = PeriodicResiduals(problem, self.periodic, average, scale, floor)
         res.adopt_warm_start(warm)
         return res
+
+    def numerical_floor(self, p: np.ndarray, encoder_offset: float = 0.0) -> dict:
+        """The prediction's own error [rad/s rms], which no fit can go below.
+
+        Two parts, measured at the parameters ``p``:
+
+        * *integration*: the orbit integrated on a grid started half a period later (the
+          adaptive integrator's steps fall elsewhere) and turned back by as many lines; the
+          rms difference is what two independent integrations disagree by, the error of a
+          recording simulated as carefully included (0.4-0.8e-6 rad/s on the paper's set at
+          rtol 1e-8, measured);
+        * *observation*: a fifth of the second-order term of the line crossings
+          (:meth:`.observation.EncoderObservation.second_order_shift`), a bound on the
+          third-order remainder (about a tenth of it).
+
+        ``total`` adds them in quadrature. On a noise-free recording these, not the period
+        scatter, set the scale of the residuals: without them the healthy fit of every
+        noise-free recording stopped with "no step lowers the cost" at residuals of 1e5 noise
+        units (issue 9).
+        """
+        lines = self.lines
+        turn = lines // 2
+        base, orbit = self.periodic.predict(p, encoder_offset)
+        moved, _ = self.periodic.predict(p, encoder_offset + turn * self.observation.step)
+        integration = float(np.sqrt(np.mean((np.roll(moved, turn) - base) ** 2)))
+        first = self.periodic.phase_ias(orbit.states, p[4] / self.model.ratio)
+        second = float(np.sqrt(np.mean((base - first) ** 2)))
+        observation = 0.2 * second
+        return {
+            "integration": integration,
+            "observation": observation,
+            "total": math.hypot(integration, observation),
+        }
 
     # -- the identification ----------------------------------------------------------------
     def identify(self, data: MeasuredIAS, progress=None) -> Identification:
@@ -201,19 +314,38 @@ class Identifier:
         began = time.perf_counter()
         if data.ppr != self.ppr:
             raise ValueError(f"the recording has ppr={data.ppr}, the identifier {self.ppr}")
+        s = self.settings
+        raw = data
+        drift = math.nan
+        if s.remove_drift and s.mode == "periodic":
+            data, drift = data.without_drift(self.lines)
         quality = assess_recording(data, self.lines, self.orders.sun_fault, self.orders.mesh)
         if not quality.identifiable:
             raise RecordingError(f"{data.source}: {quality.reason}", quality)
-        scale = max(quality.noise_rms, 1e-9)
-        s = self.settings
+        scale = max(quality.noise_rms, 1e-12 * quality.mean_speed)
         nuisance = tuple(s.nuisance)
         ref = self.reference(data)
-        shift = self.line_alignment(data, ref) if "encoder_offset" in nuisance else 0
+        factors = None
+        if "mesh_stiffness_factor" in nuisance:
+            factors = np.geomspace(1.0 / FACTOR_RANGE, FACTOR_RANGE, FACTOR_GRID)
+        shift, factor, load = self.coarse_search(data, ref, factors)
+        if "encoder_offset" not in nuisance:
+            shift = 0
+        ref["mesh_stiffness_factor"] = factor
+        if "load_torque" in nuisance and load > 0:
+            ref["load_torque"] = load
+        notes_search = {"line_shift": shift, "mesh_stiffness_factor": factor, "load": load}
         if shift:
             data = dataclasses.replace(data, end_line=data.end_line + shift)
+            raw = dataclasses.replace(raw, end_line=raw.end_line + shift)
         average = data.periodic_average(self.lines)
+        floor = self.numerical_floor(np.array([ref[n] for n in PARAMETER_NAMES]))
         fits: dict[str, CandidateFit] = {}
-        notes: dict = {}
+        notes: dict = {
+            "model_floor": floor,
+            "speed_drift_percent": drift,
+            "coarse_search": notes_search,
+        }
 
         def report(stage):
             if progress is None:
@@ -232,23 +364,21 @@ class Identifier:
 
         def start(label, unknowns, reference, values, warm):
             problem = EstimationProblem(self.model, self.ppr, unknowns, reference)
-            res = self._residuals(problem, average, scale, warm)
+            res = self._residuals(problem, average, scale, warm, floor["total"])
             return Start(label, res, problem.theta_of(dict(reference, **values)))
 
-        # healthy
+        # healthy; a fit that stalls (the healthy model on a faulty gearbox cannot explain it)
+        # is a result of that candidate, and the others start from where it stopped
         res_h, out_h, fit_h = run(
             "healthy",
             [start("the scenario's operating point", nuisance, ref, {}, None)],
             lambda i: None,
         )
-        if not fit_h.converged:
-            raise ConvergenceError(
-                f"the healthy fit (nuisance unknowns only) did not converge: {fit_h.message}",
-                fit_h,
-                fits,
-            )
         healthy = fit_h.values
         warm = res_h.warm_start
+        if out_h.jacobian is None:
+            res_h.residuals(out_h.z)
+            out_h = dataclasses.replace(out_h, jacobian=res_h.jacobian(out_h.z))
 
         # localized fault: the teeth whose fault would explain at least a quarter of what
         # the best one does
@@ -336,26 +466,94 @@ class Identifier:
             return Start(start_j.label, res, problem.theta_of(dict(values, **turned)), start_j.meta)
 
         run("both", starts, lambda i: tooth, relay)
+        nested = min((fit_f, fit_e), key=lambda f: f.chi_square)
+        if fits["both"].chi_square > nested.chi_square:
+            # "both" holds either nested model: started from an eccentricity that the record
+            # does not have (a lone fault), it can stall above the fault fit (chi-square per
+            # degree of freedom 77 against 1.0 on a noise-free record, measured); restart it
+            # from the better nested optimum with the other effect small
+            first = fits["both"]
+            values = dict(nested.values)
+            if nested is fit_f:
+                values.update(
+                    eccentricity_a=0.05 * math.cos(phase), eccentricity_b=0.05 * math.sin(phase)
+                )
+            else:
+                values.update(stiffness_loss=0.02, fault_tooth=float(tooth))
+            again = [
+                start(f"from the {nested.candidate} fit", (*condition, *nuisance), values, {}, warm)
+            ]
+            run("both", again, lambda i: tooth)
+            if fits["both"].chi_square > first.chi_square:
+                fits["both"] = first
+            else:
+                fits["both"] = dataclasses.replace(
+                    fits["both"],
+                    iterations=fits["both"].iterations + first.iterations,
+                    seconds=fits["both"].seconds + first.seconds,
+                    starts=first.starts + fits["both"].starts,
+                )
 
         if s.mode == "multiple_shooting":
             from .multiple_shooting import refine_fits
 
-            fits, notes["curves"] = refine_fits(self, data, fits, scale, progress)
+            combined = math.hypot(scale, floor["total"])
+            fits, notes["curves"] = refine_fits(self, raw, fits, combined, progress)
 
         notes["line_shift"] = shift
         return self._conclude(data, fits, quality, notes, began, average)
 
+    def adequacy(self, fit: CandidateFit, quality, floor: float) -> Adequacy:
+        """Whether ``fit`` explains the recording: its residual against the noise.
+
+        ``residual_over_noise = sqrt(chi2 / dof)`` with the residuals in units of the noise
+        measured from the recording (period scatter) and the prediction's numerical floor;
+        adequate up to ``settings.adequacy_threshold``.
+        """
+        ratio = math.sqrt(fit.chi_square / fit.dof)
+        threshold = float(self.settings.adequacy_threshold)
+        ok = bool(ratio <= threshold)
+        if ok:
+            message = (
+                f"the {fit.candidate} model leaves residuals {ratio:.3g} times the noise "
+                f"(adequate up to {threshold:g})"
+            )
+        else:
+            message = (
+                f"no candidate explains the recording: the best-fitting one ({fit.candidate}) "
+                f"leaves residuals {ratio:.3g} times the noise (adequate up to {threshold:g}); "
+                "check the scenario's gear data (tooth counts, face width, masses, shafts), "
+                "the operating point (speed, load) and the torque balance against the gearbox "
+                "recorded; the numbers reported are that fit's last iterate, not estimates"
+            )
+        return Adequacy(
+            residual_over_noise=ratio,
+            threshold=threshold,
+            adequate=ok,
+            chi_square=fit.chi_square,
+            dof=fit.dof,
+            noise_rms=quality.noise_rms,
+            model_floor=floor,
+            message=message,
+        )
+
     def _conclude(self, data, fits, quality, notes, start, average) -> Identification:
-        verdict, evidence = compare(fits, self.settings.criterion)
+        criterion = self.settings.criterion
+        verdict, evidence = compare(fits, criterion)
         selected = fits[verdict]
-        # a fit that stalled where it already fits better than the selected one, or where
-        # the criterion already prefers it, might have won: the selection cannot be trusted
-        delta = {e.candidate: getattr(e, f"delta_{self.settings.criterion}") for e in evidence}
-        failed = [
-            f
-            for f in fits.values()
-            if not f.converged and (delta[f.candidate] < 0.0 or f.rss < selected.rss)
-        ]
+        # a fit that stopped short of converging where its criterion, at what its last
+        # linearisation promised, beats the selected one's might have won: then the
+        # selection cannot be trusted
+        values = {e.candidate: getattr(e, criterion) for e in evidence}
+        penalty = {e.candidate: values[e.candidate] + 2.0 * e.log_likelihood for e in evidence}
+        failed = []
+        for f in fits.values():
+            if f.converged or f.candidate == verdict:
+                continue
+            promised = f.promised_chi_square
+            reach = f.chi_square if not math.isfinite(promised) else min(promised, f.chi_square)
+            if penalty[f.candidate] + reach < values[verdict]:
+                failed.append(f)
         if not selected.converged or failed:
             worst = failed[0] if failed else selected
             raise ConvergenceError(
@@ -364,12 +562,14 @@ class Identifier:
                 worst,
                 fits,
             )
+        floor = notes["model_floor"]["total"]
+        adequacy = self.adequacy(selected, quality, floor)
         estimates = condition_estimates(self, verdict, fits, notes)
         curves = notes["curves"][verdict] if "curves" in notes else None
         curves = curves or self._curves(fits[verdict], average)
         return Identification(
-            verdict=verdict,
-            criterion=self.settings.criterion,
+            verdict=verdict if adequacy.adequate else INCONCLUSIVE,
+            criterion=criterion,
             estimates=estimates,
             selected=selected,
             fits=fits,
@@ -383,6 +583,9 @@ class Identifier:
             fit_curves=curves,
             tooth_scores=notes.get("tooth_scores", {}),
             line_shift=notes.get("line_shift", 0),
+            adequacy=adequacy,
+            best_candidate=verdict,
+            speed_drift_percent=notes.get("speed_drift_percent", math.nan),
         )
 
     def _curves(self, fit: CandidateFit, average) -> dict:
@@ -408,9 +611,11 @@ def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
     theta = np.asarray(outcome.z)[:k]
     values = problem.values(theta)
     rss = res.full_sum_of_squares(outcome.z)
+    chi2 = res.chi_square(outcome.z)
+    m = res.statistic_samples
     n = res.n_samples
     dof = k + (1 if tooth is not None else 0)
-    variance = rss / max(n - dof, 1) / res.residual_scale**2
+    variance = chi2 / max(m - dof, 1)
     cov = corr = None
     std = {}
     if outcome.converged:
@@ -427,6 +632,7 @@ def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
         )
         std = {u: float(math.sqrt(cov[i, i])) for i, u in enumerate(problem.names)}
         corr = correlation(cov)
+    promised = 2.0 * outcome.predicted_optimum
     return CandidateFit(
         candidate=name,
         unknowns=problem.names,
@@ -435,6 +641,8 @@ def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
         converged=outcome.converged,
         message=outcome.message,
         rss=rss,
+        chi_square=chi2,
+        statistic_samples=m,
         n_samples=n,
         residual_rms=math.sqrt(rss / n),
         iterations=outcome.iterations,
@@ -443,6 +651,7 @@ def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
         covariance=cov,
         correlation=corr,
         starts=tuple(starts),
+        promised_chi_square=promised if math.isfinite(promised) else math.nan,
     )
 
 

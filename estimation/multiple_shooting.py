@@ -123,7 +123,8 @@ class ShootingResiduals:
         Lines per excitation period (intervals that start at the same line modulo it share
         their integration); None: no sharing.
     scale : float
-        Noise rms of one interval [rad/s]: residuals are in units of it.
+        Noise rms of one interval [rad/s], the prediction's own error included
+        (``sqrt(noise^2 + floor^2)``): residuals are in units of it.
     """
 
     def __init__(
@@ -243,15 +244,19 @@ class ShootingResiduals:
         if self._evaluation is not None and self._evaluation[0] == key:
             return self._evaluation[1:]
         theta, nodes = self.split(z)
-        p, _, ias_offset = self.parameters.model_parameters(theta)
+        p, encoder_offset, ias_offset = self.parameters.model_parameters(theta)
         speed = p[4] / self.model.ratio
+        start = self.observation.grid_offset(encoder_offset)
         predicted = np.empty(self.data.size)
         gaps = np.empty((len(self.intervals), self.n))
         direct = self._direct_states(theta, nodes)
         for j, interval in enumerate(self.intervals):
             states = direct[j] if direct is not None else self._states(theta, nodes, j)
             sl = slice(interval.first_sample, interval.first_sample + interval.lines)
-            predicted[sl] = self.observation.ias(states, speed) + ias_offset
+            angles = start + interval.start_line * self.observation.step
+            angles = angles + self.integrators.grid(interval.lines)
+            rate = self.observation.carrier_rate_derivative(states, p, angles)
+            predicted[sl] = self.observation.ias(states, speed, rate) + ias_offset
             gaps[j] = states[:, -1] - nodes[j + 1]
         residuals = (predicted - self.data.speed) / self.residual_scale
         self._evaluation = (key, residuals, gaps.ravel(), predicted)
@@ -306,6 +311,16 @@ class ShootingResiduals:
         """Sum of squared IAS residuals [rad^2/s^2]."""
         r = self.residuals(z)
         return float(self.residual_scale**2 * r @ r)
+
+    def chi_square(self, z) -> float:
+        """``sum r^2`` of the scaled residuals (the fit's statistic) [-]."""
+        r = self.residuals(z)
+        return float(r @ r)
+
+    @property
+    def statistic_samples(self) -> int:
+        """Residuals behind :meth:`chi_square`: every sample [-]."""
+        return self.data.size
 
     # -- Jacobians --------------------------------------------------------------------------
     def _parameter_changes(self, theta, nodes):

@@ -104,9 +104,21 @@ class PeriodicModel:
         self.integrated_periods += 2
         return _Orbit(start, states, _MAX_FORWARD_PERIODS + 1)
 
-    def phase_ias(self, states: np.ndarray, carrier_speed: float) -> np.ndarray:
-        """IAS by phase: element j is the interval ending at a line ``= j (mod L)`` [rad/s]."""
-        ias = self.observation.ias(states, carrier_speed)
+    def carrier_rate_derivative(self, states: np.ndarray, p: np.ndarray, grid_offset: float):
+        """``d x_v / d phi`` of the carrier's scaled velocity on the period's grid [-]."""
+        angles = grid_offset + self.integrators.grid(self.lines)
+        return self.observation.carrier_rate_derivative(states, p, angles)
+
+    def phase_ias(
+        self, states: np.ndarray, carrier_speed: float, p=None, grid_offset: float = 0.0
+    ) -> np.ndarray:
+        """IAS by phase: element j is the interval ending at a line ``= j (mod L)`` [rad/s].
+
+        With the parameters ``p`` (and the grid's start angle) the line crossings carry their
+        second-order term; without, the first order only.
+        """
+        rate = None if p is None else self.carrier_rate_derivative(states, p, grid_offset)
+        ias = self.observation.ias(states, carrier_speed, rate)
         return np.concatenate([ias[-1:], ias[:-1]])
 
     def state_derivatives(self, states: np.ndarray, p: np.ndarray, encoder_offset: float):
@@ -133,7 +145,7 @@ class PeriodicModel:
         self.evaluations += 1
         offset = self.observation.grid_offset(encoder_offset)
         orbit = self.orbit(p, offset, warm)
-        return self.phase_ias(orbit.states, p[4] / self.model.ratio), orbit
+        return self.phase_ias(orbit.states, p[4] / self.model.ratio, p, offset), orbit
 
     def predict_from(self, ps: list, encoder_offsets: list, starts: list, periods: int):
         """IAS by phase at several parameter sets, each over ``periods`` from its start.
@@ -150,7 +162,10 @@ class PeriodicModel:
             runs = self.integrators.run_many(self.lines, x, p_all, offsets)
             x = np.column_stack([r[:, -1] for r in runs])
         self.integrated_periods += max(1, int(periods)) * count
-        ias = [self.phase_ias(r, p_all[4, k] / self.model.ratio) for k, r in enumerate(runs)]
+        ias = [
+            self.phase_ias(r, p_all[4, k] / self.model.ratio, p_all[:, k], offsets[k])
+            for k, r in enumerate(runs)
+        ]
         return ias, [x[:, k] for k in range(count)]
 
 
@@ -165,20 +180,39 @@ class PeriodicResiduals:
         The periodic prediction.
     average : PeriodicAverage
         The record's period average.
-    residual_scale : float
-        Noise rms of one interval [rad/s]: residuals are in units of it.
+    scale : float
+        Noise rms of one interval [rad/s].
+    floor : float
+        Systematic error of the prediction itself, the same in every period [rad/s rms]
+        (:meth:`~.identify.Identifier.numerical_floor`). Phase j's residual is
+        ``(predicted - mean) / sqrt(scale^2 / count_j + floor^2)``: on a noise-free recording
+        the floor, not the vanishing scatter, sets the units, and a fit that reaches it has
+        converged.
     """
 
-    def __init__(self, problem: EstimationProblem, periodic: PeriodicModel, average, scale):
+    def __init__(
+        self,
+        problem: EstimationProblem,
+        periodic: PeriodicModel,
+        average,
+        scale,
+        floor: float = 0.0,
+    ):
         if average.lines != periodic.lines:
             raise ValueError(
                 f"the average has {average.lines} phases, the model's period {periodic.lines}"
             )
+        if not (math.isfinite(floor) and floor >= 0.0):
+            raise ValueError(f"{floor=} rad/s must be a finite number >= 0")
         self.problem = problem
         self.periodic = periodic
         self.average = average
         self.residual_scale = float(scale)
-        self.weights = np.sqrt(average.counts) / self.residual_scale
+        self.model_floor = float(floor)
+        # each phase mean carries the noise of its count plus the prediction's own error,
+        # which is the same in every period and does not average away
+        variance = self.residual_scale**2 / average.counts + self.model_floor**2
+        self.weights = 1.0 / np.sqrt(variance)
         self._cache: tuple | None = None
         self._warm: np.ndarray | None = None
         # d(orbit start)/d theta_i from the last Jacobian: warm starts for the next one
@@ -295,7 +329,8 @@ class PeriodicResiduals:
         spectrum = self.average.spectrum
         if spectrum is None:
             return None
-        return spectrum / self.residual_scale**2
+        periods = float(np.mean(self.average.counts))
+        return spectrum / (self.residual_scale**2 + periods * self.model_floor**2)
 
     def column_noise(self) -> np.ndarray:
         """Expected norm of the noise in each Jacobian column [residual units per theta].
@@ -316,10 +351,31 @@ class PeriodicResiduals:
             ]
         )
 
+    def noise_level(self) -> float | None:
+        """RMS noise of one residual's evaluation [residual units], once measured.
+
+        The prediction noise (the same orbit over another stretch, measured at the first
+        Jacobian) times the rms weight; None before it is known.
+        """
+        if self.prediction_noise is None:
+            return None
+        return float(self.prediction_noise * np.sqrt(np.mean(self.weights**2)))
+
     def full_sum_of_squares(self, theta) -> float:
         """Sum of squared IAS residuals over the whole record [rad^2/s^2]."""
+        ias, _ = self._prediction(np.asarray(theta, dtype=float))
+        between = float(np.sum(self.average.counts * (ias - self.average.mean) ** 2))
+        return float(self.average.within_sum_of_squares + between)
+
+    def chi_square(self, theta) -> float:
+        """``sum r^2`` of the weighted residuals (the fit's statistic) [-]."""
         r = self.residuals(theta)
-        return float(self.average.within_sum_of_squares + self.residual_scale**2 * r @ r)
+        return float(r @ r)
+
+    @property
+    def statistic_samples(self) -> int:
+        """Residuals behind :meth:`chi_square`: the L phases [-]."""
+        return self.average.lines
 
     @property
     def warm_start(self) -> np.ndarray | None:

@@ -13,6 +13,7 @@ unknown                 reference           scale                bounds (physica
 ``input_speed``         from the mean IAS   1e-3 of it [rad/s]   [0.5, 1.5] x reference
 ``load_torque``         the scenario's      0.1 of it [N m]      [0, 10] x reference
 ``mesh_damping_ratio``  0                   0.05                 [0.001, 0.3]
+``mesh_stiffness_factor`` 1                 0.01                 [0.5, 2]
 ``encoder_offset``      0                   one line [rad]       +- half a mesh cycle
 ``ias_offset``          0                   1e-3 [rad/s]         none
 ======================  ==================  ===================  ==========================
@@ -49,14 +50,25 @@ NUISANCE_UNKNOWNS = (
     "input_speed",
     "load_torque",
     "mesh_damping_ratio",
+    "mesh_stiffness_factor",
     "encoder_offset",
     "ias_offset",
 )
-"""Unknowns that describe the operating point and the measurement."""
+"""Unknowns that describe the operating point, the measurement, and what the scenario may
+get a little wrong (``mesh_stiffness_factor``: face width, modulus, body compliance)."""
 
-DEFAULT_NUISANCE = ("input_speed", "load_torque", "mesh_damping_ratio", "encoder_offset")
+DEFAULT_NUISANCE = (
+    "input_speed",
+    "load_torque",
+    "mesh_damping_ratio",
+    "mesh_stiffness_factor",
+    "encoder_offset",
+)
 """Nuisance unknowns estimated unless told otherwise (``ias_offset`` is nearly collinear
-with ``input_speed``: add it only for a recording with a biased time base)."""
+with ``input_speed``: add it only for a recording with a biased time base). The stiffness
+factor is there because a scenario's face width or modulus a little off otherwise shows as a
+condition: a 30 mm gearbox fitted with a 20 mm scenario read "healthy, very strong
+evidence" at a load of 33 N m for 75 (issue 9, measured at commit 86b6d51)."""
 
 CANDIDATES = {
     "healthy": (),
@@ -77,6 +89,7 @@ UNITS = {
     "input_speed": "rad/s",
     "load_torque": "N m",
     "mesh_damping_ratio": "-",
+    "mesh_stiffness_factor": "-",
     "encoder_offset": "rad",
     "ias_offset": "rad/s",
 }
@@ -135,7 +148,7 @@ class EstimationProblem:
     unknowns : sequence of str
         Names of the estimated quantities.
     reference : dict
-        Physical values of everything (the 7 model parameters, ``encoder_offset``,
+        Physical values of everything (the model parameters, ``encoder_offset``,
         ``ias_offset``): the starting point of the estimated ones and the value of the rest.
 
     Notes
@@ -185,6 +198,9 @@ class EstimationProblem:
             return Unknown(name, load, 0.1 * load, 0.0, 10.0 * load, 1e-2, "N m")
         if name == "mesh_damping_ratio":
             return Unknown(name, 0.0, 0.05, 1e-3, 0.3, 1e-2, "-")
+        if name == "mesh_stiffness_factor":
+            factor = ref.get(name, 1.0)
+            return Unknown(name, factor, 0.01, 0.5, 2.0, 1e-2, "-")
         if name == "encoder_offset":
             half_mesh = math.pi / g.ring_teeth
             return Unknown(name, 0.0, line, -half_mesh, half_mesh, 1e-2, "rad")

@@ -33,6 +33,7 @@ NUISANCE_UNITS = {
     "input_speed": "rad/s",
     "load_torque": "N m",
     "mesh_damping_ratio": "-",
+    "mesh_stiffness_factor": "-",
     "encoder_offset": "rad",
     "ias_offset": "rad/s",
 }
@@ -269,7 +270,11 @@ def condition_estimates(ident, verdict: str, fits: dict, notes: dict) -> dict:
         "fault_tooth": _tooth(ident, verdict, fits, phase_deg),
     }
     sel = fits[verdict]
-    bounds = {"load_torque": (0.0, math.inf), "mesh_damping_ratio": (0.0, 0.3)}
+    bounds = {
+        "load_torque": (0.0, math.inf),
+        "mesh_damping_ratio": (0.0, 0.3),
+        "mesh_stiffness_factor": (0.5, 2.0),
+    }
     for name in sel.unknowns:
         if name not in NUISANCE_UNITS:
             continue

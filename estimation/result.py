@@ -14,6 +14,7 @@ import numpy as np
 from .data import RecordingQuality
 
 __all__ = [
+    "Adequacy",
     "CandidateFit",
     "ConvergenceError",
     "Estimate",
@@ -123,6 +124,12 @@ class CandidateFit:
         The solver's last word.
     rss : float
         Sum of squared IAS residuals over the whole record [rad^2/s^2].
+    chi_square : float
+        Sum of the squared scaled residuals the fit minimised [-] (what selects the model
+        and what :class:`Adequacy` tests).
+    statistic_samples : int
+        Residuals behind ``chi_square`` [-]: the L phase means of the period average, or
+        every sample in multiple shooting.
     n_samples : int
         IAS samples of the record [-].
     residual_rms : float
@@ -139,6 +146,9 @@ class CandidateFit:
         Correlation matrix of the unknowns [-] (NaN in rows of non-identifiable ones).
     starts : tuple of dict
         The starts tried (what was varied and the cost reached).
+    promised_chi_square : float
+        What the last linearisation promised at its Gauss-Newton step [-] (NaN when not
+        known): a fit that stopped short of converging could have reached about this.
     """
 
     candidate: str
@@ -148,6 +158,8 @@ class CandidateFit:
     converged: bool
     message: str
     rss: float
+    chi_square: float
+    statistic_samples: int
     n_samples: int
     residual_rms: float
     iterations: int
@@ -156,6 +168,13 @@ class CandidateFit:
     covariance: np.ndarray | None = None
     correlation: np.ndarray | None = None
     starts: tuple = ()
+    promised_chi_square: float = math.nan
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom of ``chi_square``: residuals less the unknowns [-]."""
+        k = len(self.unknowns) + (1 if self.fault_tooth is not None else 0)
+        return max(self.statistic_samples - k, 1)
 
     def last_iterate(self) -> dict:
         """The unknowns where the solver stopped (plain data; not an estimate)."""
@@ -163,6 +182,55 @@ class CandidateFit:
         if self.fault_tooth is not None:
             out["fault_tooth"] = self.fault_tooth
         return out
+
+
+@dataclass(frozen=True)
+class Adequacy:
+    """Whether the selected model explains the recording at all.
+
+    Model selection picks the best candidate even when none fits; this says whether the best
+    one's residual is what the noise (and the prediction's numerical floor) leaves.
+
+    Attributes
+    ----------
+    residual_over_noise : float
+        ``sqrt(chi2 / dof)`` of the selected fit: 1 when its residual is the noise [-].
+    threshold : float
+        Above it the model is not adequate [-].
+    adequate : bool
+    chi_square : float
+        [-].
+    dof : int
+        Residuals less unknowns [-].
+    noise_rms : float
+        Noise of one interval measured from the recording (period scatter) [rad/s].
+    model_floor : float
+        The prediction's own numerical error, the same in every period [rad/s rms].
+    message : str
+        Plain words; what to check when not adequate.
+    """
+
+    residual_over_noise: float
+    threshold: float
+    adequate: bool
+    chi_square: float
+    dof: int
+    noise_rms: float
+    model_floor: float
+    message: str
+
+    def as_dict(self) -> dict:
+        """Plain JSON data."""
+        return {
+            "residual_over_noise": _plain(self.residual_over_noise),
+            "threshold": self.threshold,
+            "adequate": self.adequate,
+            "chi_square": _plain(self.chi_square),
+            "dof": self.dof,
+            "noise_rms": _plain(self.noise_rms),
+            "model_floor": _plain(self.model_floor),
+            "message": self.message,
+        }
 
 
 @dataclass(frozen=True)
@@ -178,7 +246,8 @@ class Evidence:
     rss : float
         [rad^2/s^2].
     log_likelihood : float
-        Gaussian, with the variance at its maximum-likelihood value rss/n [-].
+        ``-chi2/2``: Gaussian with the known scale of the residuals, up to a constant
+        common to every candidate [-].
     aic, bic : float
         ``2k - 2 logL`` and ``k ln n - 2 logL`` [-].
     delta_aic, delta_bic : float
@@ -210,9 +279,10 @@ class Identification:
     Attributes
     ----------
     verdict : str
-        ``healthy``, ``localized fault``, ``eccentricity`` or ``both``.
+        ``healthy``, ``localized fault``, ``eccentricity`` or ``both``; ``inconclusive``
+        when even the best-fitting candidate does not explain the recording (``adequacy``).
     criterion : str
-        ``bic`` or ``aic``: what chose the verdict.
+        ``bic`` or ``aic``: what chose the best-fitting candidate.
     estimates : dict of str -> Estimate
         ``tooth_stiffness_loss``, ``eccentricity_depth``, ``eccentricity_phase_deg``,
         ``fault_tooth`` and the nuisance quantities, from the selected model.
@@ -244,6 +314,13 @@ class Identification:
     line_shift : int
         Whole encoder lines added to the recording's line numbers to align it with the model
         (:meth:`~.identify.Identifier.line_alignment`) [-].
+    adequacy : Adequacy or None
+        Whether the best-fitting candidate explains the recording.
+    best_candidate : str
+        The candidate the criterion selected (the verdict, unless ``inconclusive``).
+    speed_drift_percent : float
+        Slow change of the mean speed over the record that was divided out before the
+        period average, peak to peak [% of the mean] (NaN when not assessed).
     """
 
     verdict: str
@@ -261,6 +338,14 @@ class Identification:
     fit_curves: dict = field(default_factory=dict)
     tooth_scores: dict = field(default_factory=dict)
     line_shift: int = 0
+    adequacy: Adequacy | None = None
+    best_candidate: str = ""
+    speed_drift_percent: float = math.nan
+
+    @property
+    def conclusive(self) -> bool:
+        """True when the verdict is a condition (the best candidate is adequate)."""
+        return self.verdict != "inconclusive"
 
     def summary(self) -> dict:
         """Plain JSON data: the estimates, the verdict and its evidence, the figures behind."""
@@ -275,10 +360,19 @@ class Identification:
             }
         out = {
             "verdict": self.verdict,
+            "best_candidate": self.best_candidate or self.verdict,
             "criterion": self.criterion,
+            "adequacy": None if self.adequacy is None else self.adequacy.as_dict(),
+            "estimates_are": (
+                "estimates of the selected model"
+                if self.conclusive
+                else "the last iterate of the best-fitting candidate, not estimates: it does "
+                "not explain the recording"
+            ),
             **est,
             "residual_rms": self.residual_rms,
             "noise_rms": self.quality.noise_rms,
+            "speed_drift_percent": _plain(self.speed_drift_percent),
             "iterations": self.iterations,
             "seconds": self.seconds,
             "converged": True,
@@ -299,6 +393,8 @@ class Identification:
                 name: {
                     "converged": f.converged,
                     "message": f.message,
+                    "chi_square": _plain(f.chi_square),
+                    "residual_over_noise": _plain(math.sqrt(f.chi_square / f.dof)),
                     "unknowns": list(f.unknowns),
                     "fault_tooth": f.fault_tooth,
                     "residual_rms": f.residual_rms,

@@ -1,21 +1,30 @@
 """Model selection between healthy, localized fault, eccentricity and both.
 
-Each candidate is fitted to the same record; with Gaussian residuals of unknown variance the
-maximised log-likelihood is ``-n/2 (ln(2 pi rss/n) + 1)``, and
+Each candidate is fitted to the same record. The residuals are in units of their own standard
+deviation, known before any fit: the noise measured from the period scatter and the
+prediction's numerical floor (:class:`~.periodic_fit.PeriodicResiduals`). The log-likelihood
+is then ``-chi2/2`` up to a constant common to every candidate (``chi2`` the candidate's sum
+of squared scaled residuals), and
 
-* ``AIC = 2 k - 2 logL`` (Akaike),
-* ``BIC = k ln n - 2 logL`` (Schwarz),
+* ``AIC = 2 k + chi2`` (Akaike),
+* ``BIC = k ln n + chi2`` (Schwarz),
 
 with ``k`` the candidate's estimated quantities (the discrete fault tooth counts as one) and
-``n`` the record's IAS samples. The verdict is the candidate with the least BIC by default:
-with n = 25 000 samples AIC's penalty of 2 per unknown admits a spurious eccentricity (two
-unknowns, chi-square with two degrees of freedom above 4) in 13.5 % of healthy records, BIC's
-``ln n = 10`` in 5e-5 of them. The evidence for each candidate is its weight
+``n`` the record's IAS samples. (The form with the variance estimated from each candidate's
+own rss, ``n ln(rss/n)``, agrees with it to first order on a noisy record; on a noise-free
+one the rss is the integrator's error, and a candidate that lowered it by one per cent
+gained n/100 = 250 against a penalty of 10 per unknown.)
+
+The verdict is the candidate with the least BIC by default: with n = 25 000 samples AIC's
+penalty of 2 per unknown admits a spurious eccentricity (two unknowns, chi-square with two
+degrees of freedom above 4) in 13.5 % of healthy records, BIC's ``ln n = 10`` in 5e-5 of
+them. The evidence for each candidate is its weight
 ``exp(-delta/2) / sum`` and, against the selected one, Kass and Raftery's (1995) words for
 ``delta BIC``: 0-2 "not worth more than a bare mention", 2-6 "positive", 6-10 "strong",
 above 10 "very strong".
 
-Candidates that did not converge are listed with ``converged = False`` and take no part.
+Candidates that did not converge are listed with ``converged = False`` and take no part;
+whether a verdict then stands is :meth:`.identify.Identifier._conclude`'s decision.
 """
 
 from __future__ import annotations
@@ -69,8 +78,7 @@ def compare(fits: dict, criterion: str = "bic") -> tuple[str, tuple[Evidence, ..
     for name, fit in fits.items():
         n = fit.n_samples
         k = len(fit.unknowns) + (1 if fit.fault_tooth is not None else 0)
-        rss = max(fit.rss, 1e-300)
-        log_l = -0.5 * n * (math.log(2.0 * math.pi * rss / n) + 1.0)
+        log_l = -0.5 * fit.chi_square
         rows.append((name, fit, k, log_l, 2 * k - 2 * log_l, k * math.log(n) - 2 * log_l))
     converged = [row for row in rows if row[1].converged]
     if not converged:

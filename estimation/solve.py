@@ -211,6 +211,7 @@ def gauss_newton(
     settings: GaussNewtonSettings | None = None,
     callback: Callable[[int, float, np.ndarray], None] | None = None,
     column_noise: Callable[[], np.ndarray] | None = None,
+    noise_level: Callable[[], float | None] | None = None,
 ) -> SolverOutcome:
     """Solve a bounded, optionally constrained nonlinear least-squares problem.
 
@@ -237,6 +238,14 @@ def gauss_newton(
         space of the constraints) with a singular value below 3 are noise and are left out
         of the convergence test's predicted decrease: otherwise a parameter the residuals
         barely depend on (a vanishing eccentricity) shows phantom improvements.
+    noise_level : callable, optional
+        ``noise_level() -> float or None``: rms noise of one residual's evaluation [residual
+        units] (the prediction's own integration error, which moves with the parameters).
+        The cost cannot be resolved below about ``noise_level * ||r||``; that replaces
+        ``settings.residual_noise * ||r||`` in the tolerances when larger. On a noise-free
+        recording the residuals are in units of the prediction's numerical floor, the
+        evaluation noise is about one unit, and without this the fits stopped with "no step
+        lowers the cost" a unit of chi-square from the floor (issue 9).
 
     Returns
     -------
@@ -314,7 +323,9 @@ def gauss_newton(
         if column_noise is not None and free.any():
             predicted_gn = min(predicted_gn, _seen_decrease(jf, cf, r, column_noise()[free]))
         feasible_now = violation <= s.constraint_tolerance
-        tolerance = s.cost_tolerance + s.residual_noise * r_norm
+        level = noise_level() if noise_level is not None else None
+        relative = max(s.residual_noise, level or 0.0)
+        tolerance = s.cost_tolerance + relative * r_norm
         if feasible_now and predicted_gn <= tolerance and not fresh:
             big_j = None  # confirm with an evaluated Jacobian
             continue
@@ -449,4 +460,5 @@ def fit_residuals(res, z0, settings=None, callback=None) -> SolverOutcome:
         settings=settings,
         callback=callback,
         column_noise=getattr(res, "column_noise", None),
+        noise_level=getattr(res, "noise_level", None),
     )

@@ -61,11 +61,13 @@ def ideal_pulse_times(
     count = int(intervals) + 1
     if start == "periodic":
         lines = lines_per_period(model, integrators.ppr)
-        orbit = PeriodicModel(integrators, obs, lines).orbit(p, offset)
-        eps = obs.crossing_shift(orbit.states[:, :-1], omega_c)
+        periodic = PeriodicModel(integrators, obs, lines)
+        orbit = periodic.orbit(p, offset)
+        rate = periodic.carrier_rate_derivative(orbit.states, p, offset)
+        eps = obs.crossing_shift(orbit.states[:, :-1], omega_c, rate[:-1])
         k = np.arange(count)
         return (offset + k * step + eps[k % lines]) / omega_c
     x0 = model.static_initial_state(p)
     states = integrators.run(count - 1, x0, p, offset)
     grid = offset + integrators.grid(count - 1)
-    return obs.pulse_times(states, grid, omega_c)
+    return obs.pulse_times(states, grid, omega_c, obs.carrier_rate_derivative(states, p, grid))

@@ -21,7 +21,17 @@ The symbolic parameters, in this order (see :data:`PARAMETER_NAMES`):
 ``input_speed``        commanded sun speed                                      [rad/s]
 ``load_torque``        load torque on the carrier                               [N m]
 ``mesh_damping_ratio`` xi_m of Eq. 7                                            [-]
+``mesh_stiffness_factor`` factor on every mesh stiffness (1: the scenario's)    [-]
 =====================  ======================================================  =========
+
+``mesh_stiffness_factor`` is what identification uses to absorb what the scenario gets a
+little wrong about the meshes as a whole: the potential-energy stiffness of Eqs. 8-13 is
+proportional to the face width and to Young's modulus, and a body or housing compliance in
+series lowers it by a factor too. The mesh damping of Eq. 7 is computed at the scenario's
+mean stiffness (its ratio is a parameter of its own), and the shaft ends' static positions
+(:meth:`PlanetaryModel._load_vector`) at the scenario's stiffness: at a factor f the
+shafts' static torques are off by about (1 - 1/f) times the shaft-to-mesh stiffness ratio
+of the load (0.2 % of it for Table 1 at f = 1.15), which the load unknown absorbs.
 """
 
 from __future__ import annotations
@@ -37,7 +47,7 @@ from .excitation import MeshExcitation, build_excitation
 from .parameters import PlanetaryModelParameters
 from .torque_balance import TorqueBalance, assemble_torque_balance
 
-__all__ = ["PARAMETER_NAMES", "PlanetaryModel", "StaticState"]
+__all__ = ["PARAMETER_INDEX", "PARAMETER_NAMES", "PlanetaryModel", "StaticState"]
 
 PARAMETER_NAMES = (
     "stiffness_loss",
@@ -47,7 +57,11 @@ PARAMETER_NAMES = (
     "input_speed",
     "load_torque",
     "mesh_damping_ratio",
+    "mesh_stiffness_factor",
 )
+
+PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+"""Position of each named parameter in the parameter vector."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +140,7 @@ class PlanetaryModel:
             a, b = size * math.cos(e.phase), size * math.sin(e.phase)
         op = self.params.operating
         return np.array(
-            [loss, a, b, tooth, op.input_speed, op.load_torque, self.params.damping.mesh]
+            [loss, a, b, tooth, op.input_speed, op.load_torque, self.params.damping.mesh, 1.0]
         )
 
     def parameter_vector(self, **values: float) -> np.ndarray:
@@ -274,12 +288,16 @@ class PlanetaryModel:
         phi = ca.SX.sym("phi")
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", len(PARAMETER_NAMES))
-        loss, ecc_a, ecc_b, tooth, speed, torque, xi_m = (p[i] for i in range(p.shape[0]))
+        loss, ecc_a, ecc_b, tooth, speed, torque, xi_m, factor = (
+            p[i] for i in range(p.shape[0])
+        )
         omega_c = speed / self.ratio
         q_ref = ca.DM(self.q_ref)
         q = q_ref * x[:n]
         qdot = self.omega_ref * q_ref * x[n:]  # dq/dt
         sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
+        sun_k = [factor * k for k in sun_k]
+        ring_k = [factor * k for k in ring_k]
         force = torque * ca.DM(self.load_per_torque)
         force = force - ca.mtimes(ca.DM(b.stiffness), q) - ca.mtimes(ca.DM(b.damping), qdot)
         sun_f, ring_f = [], []

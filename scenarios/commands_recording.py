@@ -49,8 +49,11 @@ _END_LINES = 3
 #: one sample a line are off by 2.0e-4 rad/s rms of IAS on the paper's faulty set (7 % of the
 #: benchmark's noise), which biased an identified load by about 0.1 N m (2 standard
 #: deviations); at 4 samples a line it is 9.2e-6 rad/s (2 samples: 4.1e-5), measured against
-#: crossings on a 32-times finer integration.
-_OVERSAMPLE = 4
+#: crossings on a 32-times finer integration. A noise-free recording at 4 samples a line sat
+#: 1.4e-5 rad/s rms from the identification's model at the truth, 1.7e-6 at 16 samples and
+#: 1.5e-6 at 32 (then the identification's own first-order crossings dominate); 16 costs no
+#: measurable time more on a 10-revolution record (one excitation period is integrated).
+_OVERSAMPLE = 16
 
 
 def register(subparsers: Any) -> None:

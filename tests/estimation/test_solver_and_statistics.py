@@ -184,25 +184,26 @@ def test_detection_limits():
     assert depth_detection_limit(s) == pytest.approx((3.8414588 / 25.0) ** 0.25, rel=1e-6)
 
 
-def fit(name, k, rss, n=1000, converged=True, tooth=None):
+def fit(name, k, chi2, n=1000, converged=True, tooth=None):
     unknowns = tuple(f"u{i}" for i in range(k))
     return CandidateFit(
-        name, unknowns, {}, tooth, converged, "", rss, n, math.sqrt(rss / n), 1, 0.0
+        name, unknowns, {}, tooth, converged, "", chi2, chi2, n, n, math.sqrt(chi2 / n), 1, 0.0
     )
 
 
 def test_model_selection_by_bic_with_evidence():
+    # chi-square of the scaled residuals (known noise): 1000 samples
     fits = {
-        "healthy": fit("healthy", 2, 1.30),
-        "localized fault": fit("localized fault", 3, 1.00, tooth=0),
-        "eccentricity": fit("eccentricity", 4, 1.29),
-        "both": fit("both", 5, 0.999, tooth=0),
+        "healthy": fit("healthy", 2, 1300.0),
+        "localized fault": fit("localized fault", 3, 1000.0, tooth=0),
+        "eccentricity": fit("eccentricity", 4, 1290.0),
+        "both": fit("both", 5, 999.0, tooth=0),
     }
     verdict, evidence = compare(fits)
     assert verdict == "localized fault"
     rows = {e.candidate: e for e in evidence}
     n = 1000
-    expected_delta = (6 - 4) * math.log(n) + n * math.log(0.999 / 1.00)  # the tooth counts
+    expected_delta = (6 - 4) * math.log(n) + (999.0 - 1000.0)  # the tooth counts
     assert rows["both"].delta_bic == pytest.approx(expected_delta)
     assert sum(e.bic_weight for e in evidence) == pytest.approx(1.0)
     assert rows["localized fault"].strength == "selected"
@@ -214,14 +215,14 @@ def test_model_selection_by_bic_with_evidence():
 
 def test_unconverged_candidates_take_no_part():
     fits = {
-        "healthy": fit("healthy", 2, 1.3),
-        "both": fit("both", 5, 0.5, converged=False),
+        "healthy": fit("healthy", 2, 1300.0),
+        "both": fit("both", 5, 500.0, converged=False),
     }
     verdict, evidence = compare(fits)
     assert verdict == "healthy"
     assert evidence[1].strength == "did not converge" and evidence[1].bic_weight == 0.0
     with pytest.raises(ValueError, match="no candidate model converged"):
-        compare({"both": fit("both", 5, 0.5, converged=False)})
+        compare({"both": fit("both", 5, 500.0, converged=False)})
     with pytest.raises(ValueError, match="criterion='hqc'"):
         compare(fits, "hqc")
 

@@ -1,0 +1,167 @@
+"""Does a carrier-encoder IAS come from the gear set a scenario describes? Its lines say.
+
+Every excitation of a 2K-H set with a fixed ring repeats with the sun's rotation relative to
+the carrier (Table 2), so on the carrier every gear line sits on the comb of harmonics of
+``O_s - O_c = Z_r / Z_s`` [cycles/rev] (the mesh at ``Z_r`` included, Eqs. 16-17). A
+recording of another gear set puts its lines on another comb. The check finds the sharp
+lines of the record's order spectrum (local maxima standing ``line_snr`` times above the
+local noise) and weighs the power of those that lie on the scenario's comb against the power
+of those that lie neither on it nor at a whole carrier order. Whole carrier orders are left
+out on purpose: an encoder's line-spacing error and a carrier runout repeat every carrier
+turn, so their lines sit there whatever the gear set (issue 15).
+
+Orders are plain numbers here; this module never imports the model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import median_filter
+
+from ._validation import as_signal, check_positive
+from .order_spectrum import order_spectrum
+
+__all__ = ["GearOrdersCheck", "check_gear_orders"]
+
+
+@dataclass(frozen=True)
+class GearOrdersCheck:
+    """Where the record's sharp lines sit, against the scenario's comb of gear orders.
+
+    Attributes
+    ----------
+    family_order : float
+        The comb's spacing, ``Z_r / Z_s`` [cycles/rev].
+    on_comb_power : float
+        Power of the sharp lines on the comb [unit^2].
+    off_comb_power : float
+        Power of the sharp lines neither on the comb nor at a whole order [unit^2].
+    whole_order_power : float
+        Power of the sharp lines at whole orders off the comb (encoder line error, runout)
+        [unit^2].
+    strongest_off_comb : float or None
+        Order of the strongest line off the comb and off the whole orders [cycles/rev].
+    lines : int
+        Sharp lines found [-].
+    consistent : bool or None
+        True: the lines sit on the scenario's comb; False: most of them do not; None: no
+        sharp line, the check cannot tell.
+    reason : str
+        Plain words.
+    """
+
+    family_order: float
+    on_comb_power: float
+    off_comb_power: float
+    whole_order_power: float
+    strongest_off_comb: float | None
+    lines: int
+    consistent: bool | None
+    reason: str
+
+
+def check_gear_orders(
+    speed,
+    samples_per_rev: float,
+    family_order: float,
+    *,
+    line_snr: float = 10.0,
+    max_off_fraction: float = 0.5,
+) -> GearOrdersCheck:
+    """Check that the sharp lines of an IAS record sit on the scenario's comb of orders.
+
+    Parameters
+    ----------
+    speed : array_like (n,)
+        IAS on the encoder's equal-angle grid [rad/s] (its mean is removed here).
+    samples_per_rev : float
+        Samples per carrier revolution (the PPR) [1/rev].
+    family_order : float
+        ``Z_r / Z_s``, the sun's rotation relative to the carrier [cycles/rev].
+    line_snr : float
+        A sharp line stands this many times above the local median amplitude [-].
+    max_off_fraction : float
+        Largest share of the sharp lines' power off the comb (whole orders excluded) of a
+        consistent record [-].
+
+    Returns
+    -------
+    GearOrdersCheck
+    """
+    x = as_signal(speed, name="speed")
+    if x.ndim != 1:
+        raise ValueError(f"speed must be one record (1-D), not of shape {x.shape}")
+    if not np.isfinite(x).all():
+        raise ValueError(f"speed[{int(np.argmin(np.isfinite(x)))}] is not finite")
+    samples_per_rev = check_positive("samples_per_rev", samples_per_rev)
+    family_order = check_positive("family_order", family_order)
+    line_snr = check_positive("line_snr", line_snr)
+    if not 0.0 < max_off_fraction < 1.0:
+        raise ValueError(f"{max_off_fraction=} must lie in (0, 1)")
+    revolutions = x.size / samples_per_rev
+    if revolutions * family_order < 4.0:
+        raise ValueError(
+            f"{x.size} samples ({revolutions:.3g} revolutions) hold fewer than four periods "
+            f"of order {family_order:g}: too short to tell its comb"
+        )
+    spectrum = order_spectrum(x - x.mean(), samples_per_rev, window="hann")
+    orders, amplitude = spectrum.orders, spectrum.amplitude
+    resolution = spectrum.resolution
+    local = median_filter(amplitude, size=101, mode="nearest")
+    peak = np.zeros(amplitude.size, dtype=bool)
+    peak[1:-1] = (amplitude[1:-1] >= amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:])
+    sharp = peak & (amplitude > line_snr * np.maximum(local, 1e-300)) & (orders > 0.5 * resolution)
+    # a Hann-windowed line peaks at the bin nearest to its order: within half a bin
+    tolerance = 0.6 * resolution
+    harmonic = orders / family_order
+    on_comb = np.abs(harmonic - np.rint(harmonic)) * family_order <= tolerance
+    whole = np.abs(orders - np.rint(orders)) <= tolerance
+    power = amplitude**2
+    on = float(power[sharp & on_comb].sum())
+    off_mask = sharp & ~on_comb & ~whole
+    off = float(power[off_mask].sum())
+    whole_only = float(power[sharp & ~on_comb & whole].sum())
+    strongest = None
+    if off_mask.any():
+        strongest = float(orders[off_mask][np.argmax(amplitude[off_mask])])
+    count = int(sharp.sum())
+    if count == 0 or on + off == 0.0:
+        return GearOrdersCheck(
+            family_order,
+            on,
+            off,
+            whole_only,
+            strongest,
+            count,
+            None,
+            "no sharp line stands out of the noise: the gear set cannot be checked",
+        )
+    share = off / (on + off)
+    if share <= max_off_fraction:
+        return GearOrdersCheck(
+            family_order,
+            on,
+            off,
+            whole_only,
+            strongest,
+            count,
+            True,
+            f"{100 * (1 - share):.3g} % of the sharp lines' power (whole carrier orders "
+            f"aside) lies on the harmonics of order {family_order:.6g} (Z_r/Z_s)",
+        )
+    return GearOrdersCheck(
+        family_order,
+        on,
+        off,
+        whole_only,
+        strongest,
+        count,
+        False,
+        f"{100 * share:.3g} % of the sharp lines' power lies off the harmonics of order "
+        f"{family_order:.6g} (Z_r/Z_s of the scenario) and off the whole carrier orders, "
+        f"the strongest at order {strongest:.6g}: the recording is not of this gear set "
+        "(check the tooth counts)",
+    )
