@@ -10,6 +10,7 @@ from .encoder import EncoderIAS, ias_from_pulse_times, ias_quantization_bound, q
 from .encoder_artefacts import add_encoder_artefacts
 from .envelope import analytic_signal, envelope, envelope_order_spectrum
 from .exact_orders import OrderAmplitudes, amplitudes_at_orders, commensurate_length, fit_sinusoids
+from .gear_orders_check import GearOrdersCheck, check_gear_orders
 from .indicators import fm0, fm4, m6a, m8a, na4, pearson_kurtosis
 from .line_spacing import LineSpacingError, estimate_line_spacing_error, remove_line_spacing_error
 from .order_spectrum import WINDOWS, OrderSpectrum, bin_offsets, order_spectrum
@@ -31,6 +32,7 @@ __all__ = [
     "AbnormalAnalysis",
     "AbnormalReconstruction",
     "EncoderIAS",
+    "GearOrdersCheck",
     "LineSpacingError",
     "OrderAmplitudes",
     "OrderSpectrum",
@@ -44,6 +46,7 @@ __all__ = [
     "analytic_signal",
     "analyze_abnormal",
     "bin_offsets",
+    "check_gear_orders",
     "check_pulse_train",
     "classify_condition",
     "commensurate_length",

@@ -5,17 +5,20 @@ the carrier (Table 2), so on the carrier every gear line sits on the comb of har
 ``O_s - O_c = Z_r / Z_s`` [cycles/rev] (the mesh at ``Z_r`` included, Eqs. 16-17). A
 recording of another gear set puts its lines on another comb. The check finds the sharp
 lines of the record's order spectrum (local maxima standing ``line_snr`` times above the
-local noise) and weighs the power of those that lie on the scenario's comb against the power
-of those that lie neither on it nor at a whole carrier order. Whole carrier orders are left
-out on purpose: an encoder's line-spacing error and a carrier runout repeat every carrier
-turn, so their lines sit there whatever the gear set (issue 15).
+local noise) and weighs the power of those on the scenario's comb against the power of those
+off it. The comb includes its aliases about the encoder's sampling order (a carrier IAS
+holds mesh harmonics above the Nyquist order: on Table 1's set the strongest line, 1156, is
+one). Lines at whole carrier orders that stand no higher than ``line_snr`` times the median
+of all whole orders are left out: an encoder's line-spacing error and a carrier runout
+repeat every carrier turn and spread over every whole order, whatever the gear set
+(issue 15); a whole-order line far above that, like the mesh harmonics of another ring, still
+counts.
 
 Orders are plain numbers here; this module never imports the model.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +73,8 @@ def check_gear_orders(
     *,
     line_snr: float = 10.0,
     max_off_fraction: float = 0.5,
+    lines_per_period: int | None = None,
+    max_scatter_line_fraction: float = 0.2,
 ) -> GearOrdersCheck:
     """Check that the sharp lines of an IAS record sit on the scenario's comb of orders.
 
@@ -86,6 +91,14 @@ def check_gear_orders(
     max_off_fraction : float
         Largest share of the sharp lines' power off the comb (whole orders excluded) of a
         consistent record [-].
+    lines_per_period : int, optional
+        Samples in the scenario's excitation period, when whole. Then the deviations of the
+        record from its average over that period (the period scatter, which a consistent
+        stationary record holds only noise in) are searched for sharp lines too: another
+        gear set with the same ring (another sun: the mesh comb coincides) leaves its own
+        periodic content there.
+    max_scatter_line_fraction : float
+        Largest share of the scatter's power in sharp lines of a consistent record [-].
 
     Returns
     -------
@@ -107,27 +120,37 @@ def check_gear_orders(
             f"{x.size} samples ({revolutions:.3g} revolutions) hold fewer than four periods "
             f"of order {family_order:g}: too short to tell its comb"
         )
-    spectrum = order_spectrum(x - x.mean(), samples_per_rev, window="hann")
-    orders, amplitude = spectrum.orders, spectrum.amplitude
-    resolution = spectrum.resolution
-    local = median_filter(amplitude, size=101, mode="nearest")
-    peak = np.zeros(amplitude.size, dtype=bool)
-    peak[1:-1] = (amplitude[1:-1] >= amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:])
-    sharp = peak & (amplitude > line_snr * np.maximum(local, 1e-300)) & (orders > 0.5 * resolution)
-    # a Hann-windowed line peaks at the bin nearest to its order: within half a bin
-    tolerance = 0.6 * resolution
-    harmonic = orders / family_order
-    on_comb = np.abs(harmonic - np.rint(harmonic)) * family_order <= tolerance
-    whole = np.abs(orders - np.rint(orders)) <= tolerance
-    power = amplitude**2
-    on = float(power[sharp & on_comb].sum())
-    off_mask = sharp & ~on_comb & ~whole
-    off = float(power[off_mask].sum())
-    whole_only = float(power[sharp & ~on_comb & whole].sum())
-    strongest = None
-    if off_mask.any():
-        strongest = float(orders[off_mask][np.argmax(amplitude[off_mask])])
-    count = int(sharp.sum())
+    lines_found = _sharp_lines(x, samples_per_rev, family_order, line_snr)
+    on, off, whole_only, strongest, count = lines_found
+    if lines_per_period is not None and x.size >= 3 * int(lines_per_period):
+        period = int(lines_per_period)
+        phase = np.arange(x.size) % period
+        mean = np.bincount(phase, weights=x, minlength=period) / np.bincount(phase)
+        scatter = x - mean[phase]
+        total = float(
+            np.sum(order_spectrum(scatter, samples_per_rev, window="hann").amplitude ** 2)
+        )
+        s_on, s_off, _, s_strongest, _ = _sharp_lines(
+            scatter, samples_per_rev, family_order, line_snr
+        )
+        periodic = s_on + s_off
+        if total > 0 and periodic / total > max_scatter_line_fraction:
+            where = s_strongest
+            if where is None:
+                where = float("nan")
+            return GearOrdersCheck(
+                family_order,
+                on,
+                off,
+                whole_only,
+                strongest,
+                count,
+                False,
+                f"{100 * periodic / total:.3g} % of what does not repeat with the scenario's "
+                f"excitation period ({period} samples) sits in sharp lines: the recording holds "
+                "periodic content of another period, so it is not of this gear set (check the "
+                "tooth counts) or not stationary",
+            )
     if count == 0 or on + off == 0.0:
         return GearOrdersCheck(
             family_order,
@@ -165,3 +188,36 @@ def check_gear_orders(
         f"the strongest at order {strongest:.6g}: the recording is not of this gear set "
         "(check the tooth counts)",
     )
+
+
+def _sharp_lines(x, samples_per_rev, family_order, line_snr):
+    """Power of the sharp lines on and off the comb, at pattern-level whole orders, and the
+    strongest off the comb, and how many sharp lines there are."""
+    spectrum = order_spectrum(x - x.mean(), samples_per_rev, window="hann")
+    orders, amplitude = spectrum.orders, spectrum.amplitude
+    resolution = spectrum.resolution
+    local = median_filter(amplitude, size=101, mode="nearest")
+    peak = np.zeros(amplitude.size, dtype=bool)
+    peak[1:-1] = (amplitude[1:-1] >= amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:])
+    sharp = peak & (amplitude > line_snr * np.maximum(local, 1e-300)) & (orders > 0.5 * resolution)
+    # a Hann-windowed line peaks at the bin nearest to its order: within half a bin
+    tolerance = 0.6 * resolution
+    on_comb = np.zeros(orders.size, dtype=bool)
+    for folded in (orders, samples_per_rev - orders, samples_per_rev + orders):
+        harmonic = folded / family_order
+        on_comb |= np.abs(harmonic - np.rint(harmonic)) * family_order <= tolerance
+    whole = np.abs(orders - np.rint(orders)) <= tolerance
+    integers = np.arange(1, int(orders[-1]) + 1)
+    if integers.size:
+        pattern = float(np.median(amplitude[spectrum.bin_of(integers)]))
+        whole &= amplitude <= line_snr * pattern  # the encoder pattern's level, not above
+    power = amplitude**2
+    on = float(power[sharp & on_comb].sum())
+    off_mask = sharp & ~on_comb & ~whole
+    off = float(power[off_mask].sum())
+    whole_only = float(power[sharp & ~on_comb & whole].sum())
+    strongest = None
+    if off_mask.any():
+        strongest = float(orders[off_mask][np.argmax(amplitude[off_mask])])
+    count = int(sharp.sum())
+    return on, off, whole_only, strongest, count

@@ -17,8 +17,15 @@ modulo 360/N degrees).
 Imports model, diagnostics, casadi, numpy and scipy; never matplotlib or the scenarios room.
 """
 
-from .data import MeasuredIAS, PeriodicAverage, RecordingError, RecordingQuality, assess_recording
-from .identify import MODES, IdentificationSettings, Identifier, identify
+from .data import (
+    MeasuredIAS,
+    PeriodicAverage,
+    RecordingError,
+    RecordingMismatchError,
+    RecordingQuality,
+    assess_recording,
+)
+from .identify import INCONCLUSIVE, MODES, IdentificationSettings, Identifier, identify
 from .observation import EncoderObservation
 from .problem import (
     CANDIDATES,
@@ -27,7 +34,15 @@ from .problem import (
     NUISANCE_UNKNOWNS,
     EstimationProblem,
 )
-from .result import CandidateFit, ConvergenceError, Estimate, Evidence, Identification, Symmetry
+from .result import (
+    Adequacy,
+    CandidateFit,
+    ConvergenceError,
+    Estimate,
+    Evidence,
+    Identification,
+    Symmetry,
+)
 from .solve import GaussNewtonSettings, SolverOutcome, gauss_newton
 from .twin import ideal_pulse_times
 
@@ -35,8 +50,10 @@ __all__ = [
     "CANDIDATES",
     "CONDITION_UNKNOWNS",
     "DEFAULT_NUISANCE",
+    "INCONCLUSIVE",
     "MODES",
     "NUISANCE_UNKNOWNS",
+    "Adequacy",
     "CandidateFit",
     "ConvergenceError",
     "EncoderObservation",
@@ -50,6 +67,7 @@ __all__ = [
     "MeasuredIAS",
     "PeriodicAverage",
     "RecordingError",
+    "RecordingMismatchError",
     "RecordingQuality",
     "SolverOutcome",
     "Symmetry",

@@ -21,6 +21,7 @@ __all__ = [
     "MeasuredIAS",
     "PeriodicAverage",
     "RecordingError",
+    "RecordingMismatchError",
     "RecordingQuality",
     "assess_recording",
     "noise_spectrum",
@@ -33,6 +34,17 @@ class RecordingError(ValueError):
     def __init__(self, message: str, quality: RecordingQuality | None = None):
         super().__init__(message)
         self.quality = quality
+
+
+class RecordingMismatchError(RecordingError):
+    """A recording whose lines say it is not of the gear set being fitted.
+
+    ``check`` is the :class:`planetias.diagnostics.GearOrdersCheck` behind it.
+    """
+
+    def __init__(self, message: str, check=None):
+        super().__init__(message, None)
+        self.check = check
 
 
 @dataclass(frozen=True)

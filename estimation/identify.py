@@ -30,11 +30,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planetias.diagnostics import check_gear_orders
 from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES, PlanetaryModel
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
-from .data import MeasuredIAS, RecordingError, assess_recording
+from .data import MeasuredIAS, RecordingError, RecordingMismatchError, assess_recording
 from .integration import LineIntegrators
 from .multistart import Start, eccentricity_seeds, fault_scores, multistart
 from .observation import EncoderObservation
@@ -255,6 +256,29 @@ class Identifier:
                     best, best_cost = (shift, factor, gain * load), cost
         return best
 
+    def check_gear_set(self, data: MeasuredIAS):
+        """Refuse a recording whose lines say it is of another gear set.
+
+        :func:`planetias.diagnostics.check_gear_orders` on the record (contiguous lines):
+        its sharp lines must sit on the harmonics of ``Z_r/Z_s`` and its period scatter hold
+        no periodic content. Returns the check (``consistent`` None: cannot tell).
+
+        Raises
+        ------
+        RecordingMismatchError
+            They do not.
+        """
+        g = self.model.params.gearset
+        contiguous = np.array_equal(np.diff(data.end_line), np.ones(data.size - 1))
+        if not contiguous or data.revolutions * g.ring_teeth / g.sun_teeth < 4.0:
+            return None
+        check = check_gear_orders(
+            data.speed, self.ppr, g.ring_teeth / g.sun_teeth, lines_per_period=self.lines
+        )
+        if check.consistent is False:
+            raise RecordingMismatchError(f"{data.source}: {check.reason}", check)
+        return check
+
     def _residuals(self, problem, average, scale, warm=None, floor=0.0) -> PeriodicResiduals:
         res = PeriodicResiduals(problem, self.periodic, average, scale, floor)
         res.adopt_warm_start(warm)
@@ -319,6 +343,7 @@ class Identifier:
         drift = math.nan
         if s.remove_drift and s.mode == "periodic":
             data, drift = data.without_drift(self.lines)
+        self.check_gear_set(data)
         quality = assess_recording(data, self.lines, self.orders.sun_fault, self.orders.mesh)
         if not quality.identifiable:
             raise RecordingError(f"{data.source}: {quality.reason}", quality)
@@ -539,6 +564,14 @@ class Identifier:
 
     def _conclude(self, data, fits, quality, notes, start, average) -> Identification:
         criterion = self.settings.criterion
+        if not any(f.converged for f in fits.values()):
+            closest = min(fits.values(), key=lambda f: f.chi_square)
+            raise ConvergenceError(
+                f"no candidate fit converged (the closest, {closest.candidate}: "
+                f"{closest.message}); nothing can be selected",
+                closest,
+                fits,
+            )
         verdict, evidence = compare(fits, criterion)
         selected = fits[verdict]
         # a fit that stopped short of converging where its criterion, at what its last

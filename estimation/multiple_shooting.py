@@ -246,15 +246,13 @@ class ShootingResiduals:
         theta, nodes = self.split(z)
         p, encoder_offset, ias_offset = self.parameters.model_parameters(theta)
         speed = p[4] / self.model.ratio
-        start = self.observation.grid_offset(encoder_offset)
         predicted = np.empty(self.data.size)
         gaps = np.empty((len(self.intervals), self.n))
         direct = self._direct_states(theta, nodes)
         for j, interval in enumerate(self.intervals):
             states = direct[j] if direct is not None else self._states(theta, nodes, j)
             sl = slice(interval.first_sample, interval.first_sample + interval.lines)
-            angles = start + interval.start_line * self.observation.step
-            angles = angles + self.integrators.grid(interval.lines)
+            angles = self._angles(interval, encoder_offset)
             rate = self.observation.carrier_rate_derivative(states, p, angles)
             predicted[sl] = self.observation.ias(states, speed, rate) + ias_offset
             gaps[j] = states[:, -1] - nodes[j + 1]
@@ -326,12 +324,11 @@ class ShootingResiduals:
     def _parameter_changes(self, theta, nodes):
         """For each parameter: d(predicted IAS)/d theta_i and d(gaps)/d theta_i."""
         steps = self.parameters.steps()
-        p0, _, _ = self.parameters.model_parameters(theta)
+        p0, encoder_offset, _ = self.parameters.model_parameters(theta)
         base_pred = self.prediction(np.concatenate([theta, nodes.ravel()]))
         base_gaps = self.constraints(np.concatenate([theta, nodes.ravel()]))
         d_pred = np.zeros((self.data.size, self.k))
         d_gaps = np.zeros((base_gaps.size, self.k))
-        speed = p0[4] / self.model.ratio
         for i, name in enumerate(self.parameters.names):
             scale = self.parameters.unknowns[i].scale
             if name == "ias_offset":
@@ -343,14 +340,11 @@ class ShootingResiduals:
                     forced, _ = self._operator(theta, interval)
                     states = self._states(theta, nodes, j)
                     change = forced * (scale / p0[5])
-                    d_end, d_start = self.observation.ias_state_derivatives(states, speed)
-                    a, b = self.observation.carrier_rows()
-                    dy = (
-                        d_end[0] * change[a, 1:]
-                        + d_end[1] * change[b, 1:]
-                        + d_start[0] * change[a, :-1]
-                        + d_start[1] * change[b, :-1]
+                    g_end, g_start = self.observation.ias_state_gradients(
+                        states, p0, self._angles(interval, encoder_offset)
                     )
+                    dy = np.sum(g_end * change[:, 1:], axis=0)
+                    dy = dy + np.sum(g_start * change[:, :-1], axis=0)
                     sl = slice(interval.first_sample, interval.first_sample + interval.lines)
                     d_pred[sl, i] = dy
                     d_gaps[j * self.n : (j + 1) * self.n, i] = change[:, -1]
@@ -371,21 +365,24 @@ class ShootingResiduals:
         self._evaluation = saved
         return predicted, gaps
 
+    def _angles(self, interval, encoder_offset: float) -> np.ndarray:
+        """Grid angles of an interval's states [rad]."""
+        start = self.observation.grid_offset(encoder_offset)
+        start = start + interval.start_line * self.observation.step
+        return start + self.integrators.grid(interval.lines)
+
     def _blocks(self, z):
         theta, nodes = self.split(z)
-        p, _, _ = self.parameters.model_parameters(theta)
-        speed = p[4] / self.model.ratio
-        a, b = self.observation.carrier_rows()
+        p, encoder_offset, _ = self.parameters.model_parameters(theta)
         state_blocks, end_blocks = [], []
         for j, interval in enumerate(self.intervals):
             _, phi = self._operator(theta, interval)
             states = self._states(theta, nodes, j)
-            d_end, d_start = self.observation.ias_state_derivatives(states, speed)
-            block = (
-                d_end[0][:, None] * phi[1:, a, :]
-                + d_end[1][:, None] * phi[1:, b, :]
-                + d_start[0][:, None] * phi[:-1, a, :]
-                + d_start[1][:, None] * phi[:-1, b, :]
+            g_end, g_start = self.observation.ias_state_gradients(
+                states, p, self._angles(interval, encoder_offset)
+            )
+            block = np.einsum("rk,krc->kc", g_end, phi[1:]) + np.einsum(
+                "rk,krc->kc", g_start, phi[:-1]
             )
             state_blocks.append(block)
             end_blocks.append(phi[-1])

@@ -53,6 +53,7 @@ class EncoderObservation:
         self.velocity_scale = float(model.omega_ref * model.q_ref[self.carrier])
         self.reference_twist = float(model.static_state().deflection[self.carrier])
         self._rate_derivative: dict = {}
+        self._gradient: dict = {}
 
     def carrier_rate_derivative(self, states: np.ndarray, p: np.ndarray, angles) -> np.ndarray:
         """``d x_v / d phi`` of the carrier's scaled velocity state at grid ``angles`` [-].
@@ -130,27 +131,52 @@ class EncoderObservation:
         eps = self.crossing_shift(states, carrier_speed, rate_derivative)
         return self.step * carrier_speed / (self.step + np.diff(eps))
 
-    def ias_state_derivatives(self, states: np.ndarray, carrier_speed: float):
-        """Derivatives of :meth:`ias` with respect to the carrier's two scaled states.
+    def _crossing_function(self, size: int):
+        """``(eps, d eps / d x)`` of the second-order crossing, mapped over ``size`` points."""
+        if size not in self._gradient:
+            import casadi as ca
+
+            s = self.model.symbols
+            x, p = s["x"], s["p"]
+            i, j = self.carrier_rows()
+            speed = p[4] / self.model.ratio
+            theta = self.displacement_scale * x[i]
+            rate = self.velocity_scale * x[j] / speed
+            curvature = self.velocity_scale * self.model.rhs_expression[j] / speed
+            first = (self.reference_twist - theta) / (1.0 + rate)
+            eps = first - 0.5 * curvature * first**2 / (1.0 + rate)
+            f = ca.Function("crossing", [s["phi"], x, p], [eps, ca.jacobian(eps, x)])
+            if len(self._gradient) > 16:
+                self._gradient.clear()
+            self._gradient[size] = f.map(size)
+        return self._gradient[size]
+
+    def ias_state_gradients(self, states: np.ndarray, p: np.ndarray, angles):
+        """Derivatives of the second-order :meth:`ias` with respect to every scaled state.
+
+        Parameters
+        ----------
+        states : ndarray (2n, m)
+            Scaled states on the grid.
+        p : ndarray
+            Model parameters.
+        angles : ndarray (m,)
+            The grid's angles [rad].
 
         Returns
         -------
-        d_end, d_start : ndarray (2, m - 1)
-            ``d y_k / d (x_theta, x_rate)`` at the interval's end state (index k) and at its
-            start state (index k - 1) [rad/s per unit scaled state].
+        g_end, g_start : ndarray (2n, m - 1)
+            ``d y_k / d x`` at the interval's end state (index k) and at its start state
+            (index k - 1) [rad/s per unit scaled state].
         """
-        i, j = self.carrier_rows()
-        theta = self.displacement_scale * states[i]
-        rate = self.velocity_scale * states[j] / carrier_speed
-        denominator = 1.0 + rate
-        eps = (self.reference_twist - theta) / denominator
-        d_eps_x = -self.displacement_scale / denominator
-        d_eps_v = -eps / denominator * (self.velocity_scale / carrier_speed)
-        y = self.step * carrier_speed / (self.step + np.diff(eps))
-        dy_deps = -(y**2) / (self.step * carrier_speed)  # d y_k / d eps_k (and minus at k-1)
-        d_end = np.vstack([dy_deps * d_eps_x[1:], dy_deps * d_eps_v[1:]])
-        d_start = -np.vstack([dy_deps * d_eps_x[:-1], dy_deps * d_eps_v[:-1]])
-        return d_end, d_start
+        angles = np.asarray(angles, dtype=float)
+        eps, grad = self._crossing_function(angles.size)(angles[None, :], states, p)
+        eps = np.asarray(eps.full()).ravel()
+        grad = np.asarray(grad.full()).reshape(angles.size, -1).T  # (2n, m)
+        speed = float(p[4]) / self.model.ratio
+        y = self.step * speed / (self.step + np.diff(eps))
+        dy_deps = -(y**2) / (self.step * speed)  # d y_k / d eps_k (and minus at k - 1)
+        return dy_deps * grad[:, 1:], -dy_deps * grad[:, :-1]
 
     def pulse_times(
         self,

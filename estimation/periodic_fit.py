@@ -128,16 +128,11 @@ class PeriodicModel:
         rhs = self.model.rhs.map(angles.size)
         return np.asarray(rhs(angles[None, :], states, p).full())
 
-    def phase_ias_change(self, states: np.ndarray, change: np.ndarray, carrier_speed: float):
+    def phase_ias_change(self, states, change, p, encoder_offset: float) -> np.ndarray:
         """Change of :meth:`phase_ias` for a change ``change`` of the states on the grid."""
-        d_end, d_start = self.observation.ias_state_derivatives(states, carrier_speed)
-        i, j = self.observation.carrier_rows()
-        dy = (
-            d_end[0] * change[i, 1:]
-            + d_end[1] * change[j, 1:]
-            + d_start[0] * change[i, :-1]
-            + d_start[1] * change[j, :-1]
-        )
+        angles = self.observation.grid_offset(encoder_offset) + self.integrators.grid(self.lines)
+        g_end, g_start = self.observation.ias_state_gradients(states, p, angles)
+        dy = np.sum(g_end * change[:, 1:], axis=0) + np.sum(g_start * change[:, :-1], axis=0)
         return np.concatenate([dy[-1:], dy[:-1]])
 
     def predict(self, p: np.ndarray, encoder_offset: float, warm=None):
@@ -279,7 +274,6 @@ class PeriodicResiduals:
         ps, offsets, starts, which = [], [], [], []
         z = np.zeros((n, theta.size))
         p0, off0, _ = self.problem.model_parameters(theta)
-        speed = p0[4] / self.periodic.model.ratio
         for i, name in enumerate(self.problem.names):
             scale = self.problem.unknowns[i].scale
             if name == "ias_offset":
@@ -288,13 +282,13 @@ class PeriodicResiduals:
             if name == "load_torque" and p0[5] > 0:
                 # the equations are homogeneous in (state, load): the orbit scales with it
                 change = orbit.states * (scale / p0[5])
-                columns[:, i] = self.periodic.phase_ias_change(orbit.states, change, speed)
+                columns[:, i] = self.periodic.phase_ias_change(orbit.states, change, p0, off0)
                 z[:, i] = orbit.start * (scale / p0[5])
                 continue
             if name == "encoder_offset":
                 # the windows slide along the orbit: the states move with d x / d phi
                 rate = self.periodic.state_derivatives(orbit.states, p0, off0) * scale
-                columns[:, i] = self.periodic.phase_ias_change(orbit.states, rate, speed)
+                columns[:, i] = self.periodic.phase_ias_change(orbit.states, rate, p0, off0)
                 z[:, i] = rate[:, 0]
                 continue
             shifted = theta.copy()

@@ -28,6 +28,7 @@ from .commands_recording import (
     say_report,
     scenario_orders,
 )
+from .recording_checks import check_metadata, check_orders
 
 __all__ = ["Diagnosis", "analysis_length", "diagnose_ias", "register"]
 
@@ -185,6 +186,7 @@ def diagnose_command(args) -> int:
     scenario = load_from_args(args)
     orders = scenario_orders(scenario)
     recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    notes = check_metadata(recording, scenario)
     need, why = minimum_pulses(orders, ppr)
     with step("checking the pulse train", quiet=args.quiet):
         processed = process_pulses(
@@ -197,11 +199,24 @@ def diagnose_command(args) -> int:
             min_pulses_reason=why,
         )
     say_report(processed, args.quiet)
+    for note in notes:
+        print(f"planetias: note: {recording.source}: {note}", file=sys.stderr)
     with step("analysing the IAS", quiet=args.quiet):
         diagnosis = diagnose_ias(
             processed.ias.speed, ppr, orders, uncorrected=processed.uncorrected_speed()
         )
+        check = None
+        g = scenario.gearset
+        if processed.ias.speed.size / ppr * g.ring_teeth / g.sun_teeth >= 4.0:
+            check = check_orders(processed.ias.speed, scenario, ppr)
     result = _summary(scenario, processed, diagnosis)
+    result["gear_orders_check"] = None if check is None else jsonable(check)
+    if check is not None and check.consistent is False:
+        # the chain's numbers stand; the verdict does not: the orders it read are another
+        # gear set's
+        result["verdict_withheld"] = result["verdict"]
+        result["verdict"] = "inconclusive"
+        result["verdict_reason"] = f"the recording does not match the scenario: {check.reason}"
     for caveat in result["caveats"][len(processed.warnings) :]:
         print(f"planetias: warning: {recording.source}: {caveat}", file=sys.stderr)
     if args.out:

@@ -9,9 +9,16 @@ come with standard deviations, 95 % intervals, correlations and plain words wher
 IAS cannot tell. With ``--out DIR``: ``identification.json`` and the figures ``fit.png``,
 ``residual.png`` and ``estimates.png`` (``quality.png`` for a refused recording).
 
-Exit codes: 0 identified; 2 bad input (the recording too short or too noisy to identify
-anything, with the figures behind it); 1 a fit that did not converge (its last iterate is
-printed; nothing from it is reported as an estimate).
+Before any fit the recording is checked against the scenario: tooth counts in its own
+metadata, and its sharp lines against the scenario's comb of gear orders
+(:mod:`.recording_checks`). After the fits, the best candidate's residual is tested against
+the recording's noise: when even it does not explain the recording the verdict is
+``inconclusive`` (exit 0), with what to check, and its numbers are its last iterate.
+
+Exit codes: 0 identified or inconclusive; 2 bad input (the recording too short or too noisy
+to identify anything, with the figures behind it; a recording of another gear set); 1 the
+selected candidate's own fit did not converge (its last iterate is printed; nothing from it
+is reported as an estimate).
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from .command_support import (
     load_from_args,
 )
 from .commands_recording import add_pulse_options, process_pulses, read_for_command, say_report
+from .recording_checks import check_metadata
 
 __all__ = ["register", "summary_document"]
 
@@ -82,7 +90,7 @@ def register(subparsers: Any) -> None:
         "--nuisance",
         metavar="LIST",
         help="comma-separated nuisance unknowns (default input_speed,load_torque,"
-        "mesh_damping_ratio,encoder_offset; also ias_offset)",
+        "mesh_damping_ratio,mesh_stiffness_factor,encoder_offset; also ias_offset)",
     )
     parser.add_argument(
         "--max-iterations",
@@ -137,9 +145,19 @@ def _say(doc: dict) -> None:
             text += f"  95 % [{lo:.6g}, {hi:.6g}]"
         return text
 
-    print(f"verdict: {doc['verdict']} ({doc['criterion'].upper()})")
+    adequacy = doc.get("adequacy") or {}
+    if doc["verdict"] == "inconclusive":
+        print(f"verdict: inconclusive ({adequacy.get('message', '')})")
+        print(f"best-fitting candidate: {doc['best_candidate']} (last iterate, not estimates)")
+    else:
+        print(f"verdict: {doc['verdict']} ({doc['criterion'].upper()})")
+        if adequacy:
+            print(
+                f"  residual {adequacy['residual_over_noise']:.3g} times the noise (adequate "
+                f"up to {adequacy['threshold']:g})"
+            )
     for e in doc["evidence"]:
-        if e["candidate"] != doc["verdict"]:
+        if e["candidate"] != doc["best_candidate"]:
             print(f"  against {e['candidate']}: ΔBIC {e['delta_bic']:.4g} ({e['strength']})")
     print(f"tooth stiffness loss: {fmt(doc['tooth_stiffness_loss'])}")
     print(f"eccentricity depth: {fmt(doc['eccentricity_depth'])}")
@@ -150,7 +168,15 @@ def _say(doc: dict) -> None:
     tooth = doc["fault_tooth_detail"]
     value = "—" if tooth["value"] is None else int(tooth["value"])
     print(f"fault tooth: {value} ({tooth['note']})")
-    for name in ("input_speed", "load_torque", "mesh_damping_ratio", "encoder_offset"):
+    nuisance = (
+        "input_speed",
+        "load_torque",
+        "mesh_damping_ratio",
+        "mesh_stiffness_factor",
+        "encoder_offset",
+        "ias_offset",
+    )
+    for name in nuisance:
         if name in doc:
             print(f"{name.replace('_', ' ')}: {fmt(doc[name])} [{doc[name]['unit']}]")
     print(
@@ -163,6 +189,8 @@ def _quality_outputs(args, error, data, identifier_lines):
     """JSON and figures of a refused recording."""
     quality = error.quality
     doc = {"identified": False, "reason": str(error), "recording": jsonable(quality)}
+    if getattr(error, "check", None) is not None:
+        doc["gear_orders_check"] = jsonable(error.check)
     if args.json:
         emit_json(doc)
     if args.out:
@@ -190,8 +218,11 @@ def identify_command(args) -> int:
     scenario = load_from_args(args)
     settings = _settings(args)
     recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    notes = check_metadata(recording, scenario)
     processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
     say_report(processed, args.quiet or args.json)
+    for note in notes:
+        print(f"planetias: note: {recording.source}: {note}", file=sys.stderr)
     first = args.first_line
     if first is None:
         first = int(recording.metadata.get("first_pulse_line", 1))

@@ -492,6 +492,7 @@ def record_command(args) -> int:
 
     from .atomic import atomic_write_bytes, atomic_write_text
     from .progress import step
+    from .recording_checks import gearset_metadata
     from .recording_io import format_of, recording_bytes, simulated_recording
 
     out = Path(args.out)
@@ -527,6 +528,7 @@ def record_command(args) -> int:
                     "seed": seed,
                     "truth": truth_name,
                     "first_pulse_line": 2,  # see recorder_pulse_times
+                    "gearset": gearset_metadata(scenario),
                 },
             )
         except ValueError as error:
