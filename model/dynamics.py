@@ -161,8 +161,21 @@ class PlanetaryModel:
 
     # -- statics ---------------------------------------------------------------------------
     def stiffness_matrix(self, sun_k, ring_k) -> np.ndarray:
-        """``K`` for numeric mesh stiffnesses [row units per coordinate unit]."""
-        return self.balance.stiffness + self.balance.mesh_stiffness_matrix(sun_k, ring_k)
+        """``K`` for numeric mesh stiffnesses [row units per coordinate unit].
+
+        With the rotating frame's terms (translational-torsional, ``gyroscopic``) it
+        includes the centripetal softening at the nominal carrier speed.
+        """
+        k = self.balance.stiffness + self.balance.mesh_stiffness_matrix(sun_k, ring_k)
+        if self.balance.centripetal_stiffness is not None:
+            k = k + self.carrier_speed**2 * self.balance.centripetal_stiffness
+        return k
+
+    def centrifugal_force(self) -> np.ndarray:
+        """Constant load of the rotating frame at the nominal carrier speed [row units]."""
+        if self.balance.centrifugal_load is None:
+            return np.zeros(self.balance.size)
+        return self.carrier_speed**2 * self.balance.centrifugal_load
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """``K`` at the mean mesh stiffnesses."""
@@ -176,7 +189,7 @@ class PlanetaryModel:
         torque = self.params.operating.load_torque if load_torque is None else load_torque
         k = self.mean_stiffness_matrix()
         try:
-            q = np.linalg.solve(k, torque * self.load_per_torque)
+            q = np.linalg.solve(k, torque * self.load_per_torque + self.centrifugal_force())
         except np.linalg.LinAlgError:
             raise ValueError(
                 f"the {self.balance.name} model has no static equilibrium at the mean stiffness "
@@ -196,6 +209,8 @@ class PlanetaryModel:
     def _shaft_matrix(self) -> np.ndarray:
         """The sun and carrier shaft springs alone (the diagonal entries they add)."""
         b = self.balance
+        if b.shaft_stiffness is not None:
+            return b.shaft_stiffness
         k = np.zeros_like(b.stiffness)
         for dof in ("sun", "carrier"):
             i = b.index(dof)
@@ -240,10 +255,11 @@ class PlanetaryModel:
         if b.name == "paper":  # force rows: a row times its radius is a torque
             g = self.params.gearset
             radius = {"sun": g.sun.base_radius, "carrier": g.center_distance}
+        shafts = self._shaft_matrix()
         spring = {}
         for dof in ("sun", "carrier"):
             i = b.index(dof)
-            spring[dof] = radius[dof] * (prestress[i] - b.stiffness[i, i] * q[:, i])
+            spring[dof] = radius[dof] * (prestress[i] - shafts[i, i] * q[:, i])
         # the paper's Eq. 4 puts T_out on the side of its spring: same sign as the load
         out_sign = 1.0 if b.name == "paper" else -1.0
         out = {
@@ -282,10 +298,17 @@ class PlanetaryModel:
         sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
         force = torque * ca.DM(self.load_per_torque)
         force = force - ca.mtimes(ca.DM(b.stiffness), q) - ca.mtimes(ca.DM(b.damping), qdot)
+        if b.gyroscopic is not None:  # the rotating carrier frame (translational model)
+            force = force - omega_c * ca.mtimes(ca.DM(b.gyroscopic), qdot)
+            force = force - omega_c**2 * ca.mtimes(ca.DM(b.centripetal_stiffness), q)
+            force = force + omega_c**2 * ca.DM(b.centrifugal_load)
+        error, error_rate = self._sun_transmission_error(phi, ecc_a, ecc_b, omega_c)
         sun_f, ring_f = [], []
         for i in range(b.sun_deflection.shape[0]):
             gs, gr = ca.DM(b.sun_deflection[i]), ca.DM(b.ring_deflection[i])
-            fs = sun_k[i] * ca.dot(gs, q) + xi_m * b.sun_planet_damping * ca.dot(gs, qdot)
+            fs = sun_k[i] * (ca.dot(gs, q) + error[i]) + xi_m * b.sun_planet_damping * (
+                ca.dot(gs, qdot) + error_rate[i]
+            )
             fr = ring_k[i] * ca.dot(gr, q) + xi_m * b.ring_planet_damping * ca.dot(gr, qdot)
             force = force - ca.DM(b.sun_force[i]) * fs - ca.DM(b.ring_force[i]) * fr
             sun_f.append(fs)
@@ -313,6 +336,29 @@ class PlanetaryModel:
             ["sun_planet", "ring_planet"],
         )
 
+    def _sun_transmission_error(self, phi, ecc_a, ecc_b, omega_c):
+        """A geometric sun eccentricity on each sun mesh's line of action [m], [m/s].
+
+        Only where the balance gives the lines' directions (the translational-torsional
+        model) and the eccentricity is geometric (``(a, b) = e (cos, sin)(phase)`` [m]):
+        ``e sin(theta_rel + phase - psi_i + alpha_sp) = a sin(x_i) + b cos(x_i)`` with
+        ``x_i = theta_rel - (psi_i - alpha_sp)``, and its rate at ``theta_rel' = n_rel
+        Omega_c``. Zero otherwise (the torsional balances keep the paper's stiffness-only
+        eccentricity).
+        """
+        b = self.balance
+        n = b.sun_deflection.shape[0]
+        if b.sun_line_angles is None or self.excitation.eccentricity_model != "geometric":
+            return [0.0] * n, [0.0] * n
+        g = self.params.gearset
+        rate = g.ring_teeth / g.sun_teeth
+        error, error_rate = [], []
+        for angle in b.sun_line_angles:
+            x = rate * phi - float(angle)
+            error.append(ecc_a * ca.sin(x) + ecc_b * ca.cos(x))
+            error_rate.append(rate * omega_c * (ecc_a * ca.cos(x) - ecc_b * ca.sin(x)))
+        return error, error_rate
+
     def static_initial_state(self, parameters: np.ndarray | None = None) -> np.ndarray:
         """Scaled state at rest in the static deflection for the load of ``parameters``."""
         torque = self.params.operating.load_torque if parameters is None else parameters[5]
@@ -336,11 +382,18 @@ class PlanetaryModel:
         planet = omega_c * (1.0 - g.ring_teeth / g.planet_teeth)
         table = {"sun": speed, "ring": 0.0, "carrier": omega_c}
         return np.array(
-            [table.get(d, planet if d.startswith("planet") else 0.0) for d in self.balance.dofs]
+            [
+                0.0 if unit == "m" else table.get(d, planet if d.startswith("planet") else 0.0)
+                for d, unit in zip(self.balance.dofs, self.balance.dof_units, strict=True)
+            ]
         )
 
     def energy(self, q: np.ndarray, qdot: np.ndarray, sun_k, ring_k) -> np.ndarray:
         """Kinetic plus potential energy of the vibration [J], for the symmetric balances.
+
+        With the rotating frame's terms (``gyroscopic``) it is the Jacobi integral of the
+        carrier frame (the centripetal potential and the centrifugal load's work included),
+        which the Coriolis forces leave constant too.
 
         ``q``, ``qdot`` of shape (n, m); constant mesh stiffnesses ``sun_k``, ``ring_k``.
         """
@@ -351,4 +404,5 @@ class PlanetaryModel:
         k = self.stiffness_matrix(sun_k, ring_k)
         kinetic = 0.5 * np.einsum("im,ij,jm->m", qdot, self.balance.mass, qdot)
         potential = 0.5 * np.einsum("im,ij,jm->m", q, k, q)
-        return kinetic + potential
+        # with the rotating frame's terms this is the Jacobi integral of the carrier frame
+        return kinetic + potential - self.centrifugal_force() @ q

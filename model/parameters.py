@@ -12,7 +12,9 @@ from dataclasses import dataclass, field
 from .geometry import PlanetaryGearSet
 
 __all__ = [
+    "MODEL_DOFS",
     "TORQUE_BALANCES",
+    "BearingSupports",
     "Condition",
     "DampingRatios",
     "ModelOptions",
@@ -27,6 +29,7 @@ __all__ = [
 ]
 
 TORQUE_BALANCES = ("paper", "classical", "pin_compliant")
+MODEL_DOFS = ("torsional", "translational_torsional")
 FAULT_KINDS = ("uniform", "thickness", "spall")
 ECCENTRICITY_MODELS = ("modulation", "geometric")
 STIFFNESS_METHODS = ("potential_energy", "constant")
@@ -285,24 +288,81 @@ class StiffnessOptions:
 
 
 @dataclass(frozen=True)
+class BearingSupports:
+    """Radial bearings of the central members, for the translational-torsional model.
+
+    Each central member (sun, ring, carrier) sits on an isotropic radial bearing: the same
+    stiffness in both directions of the plane, and a viscous damper of ratio ``*_damping``
+    against the member's mass, ``c = 2 xi sqrt(k m)`` [N s/m]. The planets' bearings on the
+    carrier are :attr:`ShaftSupports.planet_pin_stiffness` (radial and tangential) with the
+    damping ratio :attr:`DampingRatios.planet_pin`. The torsional model ignores these.
+
+    Parameters
+    ----------
+    sun, ring, carrier : float
+        Bearing stiffness [N/m]; 0 leaves the member floating (a floating sun), ``math.inf``
+        holds its centre fixed (its two translations are removed).
+    sun_damping, ring_damping, carrier_damping : float
+        Damping ratios of the bearings [-], in [0, 2).
+    """
+
+    sun: float = 1e8
+    ring: float = 1e8
+    carrier: float = 1e8
+    sun_damping: float = 0.02
+    ring_damping: float = 0.02
+    carrier_damping: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name in ("sun", "ring", "carrier"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value >= 0):
+                raise ValueError(f"{name} bearing stiffness {value!r} N/m must be >= 0 or inf")
+            ratio = getattr(self, f"{name}_damping")
+            if not (isinstance(ratio, (int, float)) and 0.0 <= ratio < 2.0):
+                raise ValueError(f"{name}_damping ratio {ratio!r} must be in [0, 2)")
+
+
+@dataclass(frozen=True)
 class ModelOptions:
-    """Choice of torque balance (DESIGN.md section 4).
+    """Choice of torque balance and degrees of freedom (DESIGN.md section 4).
 
     Parameters
     ----------
     torque_balance : {'paper', 'classical', 'pin_compliant'}
         ``paper``: Eqs. 1-4 as printed (typos corrected); ``classical``: Lin-Parker/Kahraman
         pure torsional model; ``pin_compliant``: planets on compliant pins with a tangential
-        degree of freedom.
+        degree of freedom. Used by the torsional model only.
+    dofs : {'torsional', 'translational_torsional'}
+        ``torsional``: every body only rotates (the torque balances above);
+        ``translational_torsional``: Lin and Parker's (1999) model, in which the central
+        members also translate on their bearings and every planet moves radially and
+        tangentially on its bearing, 3 (N + 3) coordinates
+        (:mod:`planetias.model.translational`). It is Lagrangian (its carrier is driven by the
+        planet bearings' forces, as in ``pin_compliant``), so ``torque_balance`` does not
+        apply to it.
+    bearings : BearingSupports
+        Radial bearings of sun, ring and carrier (translational-torsional model only).
+    gyroscopic : bool
+        Keep the Coriolis and centripetal terms of the rotating carrier frame
+        (translational-torsional model only; off by default, see
+        :mod:`planetias.model.translational`).
     """
 
     torque_balance: str = "paper"
+    dofs: str = "torsional"
+    bearings: BearingSupports = field(default_factory=BearingSupports)
+    gyroscopic: bool = False
 
     def __post_init__(self) -> None:
         if self.torque_balance not in TORQUE_BALANCES:
             raise ValueError(
                 f"torque_balance={self.torque_balance!r} is not one of {TORQUE_BALANCES}"
             )
+        if self.dofs not in MODEL_DOFS:
+            raise ValueError(f"dofs={self.dofs!r} is not one of {MODEL_DOFS}")
+        if not isinstance(self.gyroscopic, bool):
+            raise ValueError(f"gyroscopic={self.gyroscopic!r} must be true or false")
 
 
 @dataclass(frozen=True)

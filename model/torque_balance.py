@@ -74,6 +74,22 @@ class TorqueBalance:
         Mesh damping coefficients per unit damping ratio (Eq. 7 over xi_m) [N s/m].
     symmetric : bool
         True when ``h = g`` for every mesh (a Lagrangian model).
+    shaft_stiffness : ndarray (n, n) or None
+        The sun and carrier shafts' springs alone (part of ``stiffness``), when they are not
+        simply its diagonal entries at 'sun' and 'carrier' (the translational-torsional
+        model, whose planet bearings add to the carrier's diagonal).
+    gyroscopic : ndarray (n, n) or None
+        Skew matrix G of the rotating frame's Coriolis forces per unit carrier speed: the
+        equations gain ``Omega_c G q'`` [kg, per row and coordinate unit].
+    centripetal_stiffness : ndarray (n, n) or None
+        Added to K per unit carrier speed squared (``-m`` on each translation) [kg].
+    centrifugal_load : ndarray (n,) or None
+        Generalised load per unit carrier speed squared (``m_p r_c`` on each planet's
+        radial coordinate) [kg m].
+    sun_line_angles : ndarray (N,) or None
+        Directions ``psi_i - alpha_sp`` of the sun meshes' lines of action in the carrier
+        frame [rad], where a geometric sun eccentricity enters as a transmission error
+        (the translational-torsional model only).
     """
 
     name: str
@@ -90,6 +106,11 @@ class TorqueBalance:
     sun_planet_damping: float
     ring_planet_damping: float
     symmetric: bool
+    shaft_stiffness: np.ndarray | None = None
+    gyroscopic: np.ndarray | None = None
+    centripetal_stiffness: np.ndarray | None = None
+    centrifugal_load: np.ndarray | None = None
+    sun_line_angles: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -147,6 +168,10 @@ def assemble_torque_balance(
 ) -> TorqueBalance:
     """Build the coupling structure of ``params.options.torque_balance``.
 
+    With ``params.options.dofs == 'translational_torsional'`` the structure is Lin and
+    Parker's translational-torsional model instead
+    (:func:`planetias.model.translational.assemble_translational`).
+
     Parameters
     ----------
     params : PlanetaryModelParameters
@@ -154,6 +179,10 @@ def assemble_torque_balance(
     mean_sun_k, mean_ring_k : float
         Mean mesh stiffnesses [N/m], for the mesh damping of Eq. 7.
     """
+    if params.options.dofs == "translational_torsional":
+        from .translational import assemble_translational
+
+        return assemble_translational(params, mean_sun_k, mean_ring_k)
     variant = params.options.torque_balance
     g = params.gearset
     n_p = g.planets
