@@ -24,6 +24,7 @@ from typing import Any
 
 from planetias.model.geometry import Material, PlanetaryGearSet
 from planetias.model.parameters import (
+    BearingSupports,
     Condition,
     DampingRatios,
     ModelOptions,
@@ -332,7 +333,20 @@ def _build(document: dict[str, Any], source: str, overrides: tuple[str, ...]) ->
         condition=make(Condition, "condition", sun_fault=fault, sun_eccentricity=eccentricity),
         stiffness=stiffness,
         options=make(
-            ModelOptions, "model.torque_balance", torque_balance=si("model.torque_balance")
+            ModelOptions,
+            "model",
+            torque_balance=si("model.torque_balance"),
+            dofs=si("model.dofs"),
+            gyroscopic=si("model.gyroscopic"),
+            bearings=make(
+                BearingSupports,
+                "model.bearings",
+                **{m: si(f"model.bearings.{m}_N_per_m") for m in ("sun", "ring", "carrier")},
+                **{
+                    f"{m}_damping": si(f"model.bearings.{m}_damping_ratio")
+                    for m in ("sun", "ring", "carrier")
+                },
+            ),
         ),
     )
     simulation = make(

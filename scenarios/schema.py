@@ -241,6 +241,41 @@ _TABLE: tuple[Key | Section, ...] = (
         required=True,
         doc="k_pi of Eq. 2: planet shaft bending stiffness",
     ),
+    # -- translational-torsional model (Lin and Parker 1999; model/translational.py) --------
+    _choice(
+        "model.dofs",
+        ("torsional", "translational_torsional"),
+        default="torsional",
+        doc="torsional: bodies only rotate; translational_torsional: Lin-Parker, 3 (N + 3) "
+        "coordinates (torque_balance then unused; k_pi is the planet bearing)",
+    ),
+    Key(
+        "model.gyroscopic",
+        "bool",
+        default=False,
+        doc="keep the carrier frame's Coriolis and centripetal terms (translational only)",
+    ),
+    Section("model.bearings", doc="radial bearings of the central members (translational)"),
+    *(
+        Key(
+            f"model.bearings.{member}_N_per_m",
+            "stiffness",
+            "N/m",
+            default=1.0e8,
+            doc=f"{member} bearing stiffness, both directions; 0 = floating, 'rigid' = held",
+        )
+        for member in ("sun", "ring", "carrier")
+    ),
+    *(
+        _number(
+            f"model.bearings.{member}_damping_ratio",
+            ge=0,
+            lt=2,
+            default=0.02,
+            doc=f"{member} bearing damping ratio, c = 2 xi sqrt(k m)",
+        )
+        for member in ("sun", "ring", "carrier")
+    ),
     Section("damping", doc="viscous damping ratios (Eqs. 6-7)"),
     _number("damping.torsional_ratio", ge=0, lt=2, default=0.02, doc="xi_t of Eq. 6"),
     _number("damping.mesh_ratio", ge=0, lt=2, default=0.05, doc="xi_m of Eq. 7"),
