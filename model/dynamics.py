@@ -285,17 +285,40 @@ class PlanetaryModel:
 
     # -- symbolic model --------------------------------------------------------------------
     def _build(self) -> None:
-        b = self.balance
-        n = b.size
+        n = self.balance.size
         phi = ca.SX.sym("phi")
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", len(PARAMETER_NAMES))
-        loss, ecc_a, ecc_b, tooth, speed, torque, xi_m = (p[i] for i in range(p.shape[0]))
+        loss, ecc_a, ecc_b, tooth = (p[i] for i in range(4))
+        sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
+        dx, sun_f, ring_f = self._equations(phi, x, p, sun_k, ring_k)
+        self.symbols = {"phi": phi, "x": x, "p": p}
+        self.rhs_expression = dx
+        self.rhs = ca.Function("rhs", [phi, x, p], [dx], ["phi", "x", "p"], ["dx"])
+        self.mesh_forces = ca.Function(
+            "mesh_forces",
+            [phi, x, p],
+            [ca.vertcat(*sun_f), ca.vertcat(*ring_f)],
+            ["phi", "x", "p"],
+            ["sun_planet", "ring_planet"],
+        )
+        self.mesh_stiffness = ca.Function(
+            "mesh_stiffness",
+            [phi, p],
+            [ca.vertcat(*sun_k), ca.vertcat(*ring_k)],
+            ["phi", "p"],
+            ["sun_planet", "ring_planet"],
+        )
+
+    def _equations(self, phi, x, p, sun_k, ring_k):
+        """Scaled right-hand side and mesh forces for given mesh-stiffness expressions."""
+        b = self.balance
+        n = b.size
+        _, ecc_a, ecc_b, _, speed, torque, xi_m = (p[i] for i in range(p.shape[0]))
         omega_c = speed / self.ratio
         q_ref = ca.DM(self.q_ref)
         q = q_ref * x[:n]
         qdot = self.omega_ref * q_ref * x[n:]  # dq/dt
-        sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
         force = torque * ca.DM(self.load_per_torque)
         force = force - ca.mtimes(ca.DM(b.stiffness), q) - ca.mtimes(ca.DM(b.damping), qdot)
         if b.gyroscopic is not None:  # the rotating carrier frame (translational model)
@@ -318,23 +341,27 @@ class PlanetaryModel:
         dx = ca.vertcat(
             (self.omega_ref / omega_c) * x[n:], qddot / (omega_c * self.omega_ref * q_ref)
         )
-        self.symbols = {"phi": phi, "x": x, "p": p}
-        self.rhs_expression = dx
-        self.rhs = ca.Function("rhs", [phi, x, p], [dx], ["phi", "x", "p"], ["dx"])
-        self.mesh_forces = ca.Function(
-            "mesh_forces",
-            [phi, x, p],
-            [ca.vertcat(*sun_f), ca.vertcat(*ring_f)],
-            ["phi", "x", "p"],
-            ["sun_planet", "ring_planet"],
-        )
-        self.mesh_stiffness = ca.Function(
-            "mesh_stiffness",
-            [phi, p],
-            [ca.vertcat(*sun_k), ca.vertcat(*ring_k)],
-            ["phi", "p"],
-            ["sun_planet", "ring_planet"],
-        )
+        return dx, sun_f, ring_f
+
+    @cached_property
+    def state_matrix_parts(self) -> ca.Function:
+        """``(p) -> (A_0, B)``: the scaled state matrix is ``A_0 + sum_j k_j(phi) B_j``.
+
+        The equations are linear in the state and, at fixed parameters, their state matrix
+        ``A = d(dx/dphi)/dx`` is affine in the 2N mesh stiffnesses ``k = (sun..., ring...)``
+        [N/m] and depends on the angle through them alone (a transmission error enters the
+        forcing only). ``A_0`` (2n, 2n) and ``B`` (2n, 2n * 2N, entry ``[r, 2N c + j]`` the
+        slope of ``A[r, c]`` in ``k_j``) are exact coefficients, from the same equations as
+        :attr:`rhs` with the stiffnesses as symbols. Used by :mod:`planetias.model.monodromy`.
+        """
+        s = self.symbols
+        n_p = self.balance.sun_deflection.shape[0]
+        k = ca.SX.sym("k", 2 * n_p)
+        dx, _, _ = self._equations(s["phi"], s["x"], s["p"], list(k[:n_p].nz), list(k[n_p:].nz))
+        a = ca.jacobian(dx, s["x"])
+        a0 = ca.substitute(a, k, ca.DM.zeros(2 * n_p))
+        slopes = ca.horzcat(*[ca.jacobian(a[:, j], k) for j in range(a.shape[1])])
+        return ca.Function("state_matrix_parts", [s["p"]], [a0, slopes], ["p"], ["A0", "B"])
 
     def _sun_transmission_error(self, phi, ecc_a, ecc_b, omega_c):
         """A geometric sun eccentricity on each sun mesh's line of action [m], [m/s].

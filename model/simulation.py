@@ -56,8 +56,11 @@ class PeriodicOrbit:
         Excitation period [rad of carrier].
     seconds : float
         Wall time of the shooting solve [s].
-    method : {'monodromy', 'forward'}
-        ``monodromy``: every multiplier from the monodromy matrix; ``forward``: the orbit by
+    method : {'monodromy', 'magnus', 'forward'}
+        ``monodromy``: every multiplier from the monodromy matrix integrated with the
+        state (CVODES); ``magnus``: the same from a Magnus integrator, for large models
+        (:mod:`planetias.model.monodromy`), the orbit corrected by one integrated period;
+        ``forward``: the orbit by
         forward shooting and, as the only "multiplier", the contraction ratio of its last two
         corrections (an estimate of the largest modulus, limited by the tolerances).
     """
@@ -209,6 +212,11 @@ _MARGINAL = 1e-4
 _MAX_FORWARD_PERIODS = 6
 _FORWARD_FLOOR = 1e-4
 _MONODROMY_PIECES = 4
+# from this many states on (the translational-torsional model: 36 for three planets) the
+# monodromy comes from the Magnus integrator: CVODES on the (2n)^2 variational states took
+# 14 s there, against 0.3 s (docs/performance.md); the torsional models (12-18 states) keep
+# the CVODES monodromy
+_MAGNUS_STATES = 30
 _CVODES_OPTIONS = {"max_num_steps": 200000, "max_order": 5}
 _IDAS_OPTIONS = {"max_num_steps": 200000}
 
@@ -312,6 +320,8 @@ class Simulator:
         linear equations whenever the orbit is not at a resonance (no multiplier at 1).
         """
         p = self._parameters(parameters)
+        if self.model.n_states >= _MAGNUS_STATES:
+            return self._magnus_orbit(p)
         period = self.model.excitation_period
         n = self.model.n_states
         start = time.perf_counter()
@@ -345,6 +355,39 @@ class Simulator:
             orbit_x0 = np.linalg.solve(np.eye(n) - product, x_p)
         return PeriodicOrbit(
             orbit_x0, multipliers, period, time.perf_counter() - start, method="monodromy"
+        )
+
+    def _magnus_orbit(self, p: np.ndarray) -> PeriodicOrbit:
+        """Floquet multipliers by :func:`magnus_monodromy`, the orbit corrected once.
+
+        The Magnus step resolves the excitation well enough for the multipliers (1e-4 of
+        the largest) but leaves the periodic state ``(I - Phi)^-1 x_P`` off by about 1 %
+        of its size. One period integrated from it by the record's own integrator gives the
+        residual ``F(x0) - x0``, and for these linear equations the Newton step
+        ``x0 += (I - Phi)^-1 (F(x0) - x0)`` removes it up to the monodromy's error times
+        the residual (measured: the corrected orbit repeats to 2e-5 of the state, the
+        period map's integration floor).
+        """
+        from .monodromy import magnus_monodromy
+
+        period = self.model.excitation_period
+        n = self.model.n_states
+        start = time.perf_counter()
+        product, forced, log_scale = magnus_monodromy(self.model, p)
+        multipliers = np.linalg.eigvals(product)
+        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        if log_scale > 0.0:
+            magnitude = np.abs(multipliers) * math.exp(min(log_scale, 700.0))
+            multipliers = multipliers / np.abs(multipliers) * magnitude
+            orbit_x0 = np.full(n, np.nan)
+        else:
+            resolvent = np.eye(n) - product
+            orbit_x0 = np.linalg.solve(resolvent, forced)
+            integrator = self._integrator("period_end", False, np.array([period]))
+            residual = self._call(integrator, orbit_x0, p)[:, -1] - orbit_x0
+            orbit_x0 = orbit_x0 + np.linalg.solve(resolvent, residual)
+        return PeriodicOrbit(
+            orbit_x0, multipliers, period, time.perf_counter() - start, method="magnus"
         )
 
     def periodic_orbit(self, parameters: np.ndarray | None = None) -> PeriodicOrbit:
