@@ -361,12 +361,13 @@ class Simulator:
         """Floquet multipliers by :func:`magnus_monodromy`, the orbit corrected once.
 
         The Magnus step resolves the excitation well enough for the multipliers (1e-4 of
-        the largest) but leaves the periodic state ``(I - Phi)^-1 x_P`` off by about 1 %
-        of its size. One period integrated from it by the record's own integrator gives the
+        the largest or better) but leaves the periodic state ``(I - Phi)^-1 x_P`` off by
+        0.3-1 % of its size. One period integrated from it by the record's own integrator gives the
         residual ``F(x0) - x0``, and for these linear equations the Newton step
         ``x0 += (I - Phi)^-1 (F(x0) - x0)`` removes it up to the monodromy's error times
-        the residual (measured: the corrected orbit repeats to 2e-5 of the state, the
-        period map's integration floor).
+        the residual (measured on Table 1's faulty set: the corrected orbit repeats under
+        the integrated period map to 4.6e-8 of the state, 2e-6 on the paper scenario with
+        JIT; tests/model/test_monodromy.py).
         """
         from .monodromy import magnus_monodromy
 
