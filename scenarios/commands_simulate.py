@@ -98,7 +98,7 @@ def modes_command(args) -> int:
     try:
         simulator.check_flutter()
         orbit = simulator.floquet_multipliers()
-        floquet, stable, method = orbit.max_multiplier, orbit.stable, "monodromy"
+        floquet, stable, method = orbit.max_multiplier, orbit.stable, orbit.method
     except UnstableOrbitError as error:  # grows by more than e^30 a period: not integrated
         floquet, stable, method = float(np.max(np.abs(error.multipliers))), False, "estimate"
     except SimulationError as error:
