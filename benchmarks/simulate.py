@@ -15,12 +15,19 @@ revolutions of steady-state IAS of the sun_fault scenario, end to end: the perio
 forward shooting plus the record; building and JIT compilation are excluded and reported
 beside it (``compile_s``).
 
+The translational-torsional case (``model.dofs=translational_torsional``, planet bearings
+1e8 N/m, 36 states): ``translational_5rev_floquet_s`` is five revolutions of sun_fault's
+steady-state IAS with the periodic orbit and every Floquet multiplier (Magnus monodromy plus
+one corrective period, then the record), beside the same for the torsional paper balance
+(``torsional_5rev_floquet_s``, CVODES monodromy) measured in the same run; target 2 s.
+
 Run: ``python benchmarks/simulate.py`` (about a minute on two cores).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import time
 
@@ -97,6 +104,7 @@ def main() -> int:
             sim.run(revolutions=5.0, floquet=False)
             seconds_5rev = time.perf_counter() - start
             compile_s = build
+    translational = translational_case()
     print(
         f"{'scenario':24s} {'workbench s':>12s} {'LSODA s':>10s} {'DOP853 s':>10s} "
         f"{'LSODA err':>10s} {'DOP853 err':>10s} {'build+JIT s':>12s}"
@@ -116,7 +124,39 @@ def main() -> int:
         f"workbench_s={totals['workbench']:.3f} scipy_s={best:.3f} "
         f"seconds_5rev={seconds_5rev:.3f} compile_s={compile_s:.2f}"
     )
+    print(
+        " ".join(f"{key}={value:.3f}" for key, value in translational.items())
+        + f" target_s=2.0 met={translational['translational_5rev_floquet_s'] <= 2.0}"
+    )
     return 0
+
+
+def translational_case() -> dict[str, float]:
+    """Five revolutions with every Floquet multiplier, translational and torsional [s]."""
+    out = {}
+    for label, overrides in (
+        ("torsional", []),
+        (
+            "translational",
+            ["model.dofs=translational_torsional", "model.planet_pin_stiffness_N_per_m=1e8"],
+        ),
+    ):
+        scenario = load_scenario("paper/sun_fault").with_overrides(overrides)
+        model = PlanetaryModel(scenario.parameters)
+        sim = Simulator(model, dataclasses.replace(scenario.simulation, jit=True))
+        start = time.perf_counter()
+        sim.run(revolutions=0.25, floquet=True)  # builds and JIT-compiles every integrator
+        out[f"{label}_build_s"] = time.perf_counter() - start
+        best = math.inf
+        for _ in range(3):
+            start = time.perf_counter()
+            sim.run(revolutions=5.0, floquet=True)
+            best = min(best, time.perf_counter() - start)
+        out[f"{label}_5rev_floquet_s"] = best
+    out["translational_over_torsional"] = (
+        out["translational_5rev_floquet_s"] / out["torsional_5rev_floquet_s"]
+    )
+    return out
 
 
 if __name__ == "__main__":

@@ -218,23 +218,25 @@ LIN_PARKER = {
 
 @pytest.mark.parametrize("n", [3, 4, 5])
 def test_lin_parker_published_example_frequencies(n):
-    """N = 3: every frequency to the printed decimal. N = 4, 5: within 0.05 %.
+    """N = 3 and N = 5: every frequency to the printed decimal (0.05 Hz). N = 4: 5e-4.
 
-    Measured: N = 3 agrees to 0.05 Hz everywhere; N = 4 and 5 agree to the decimal except
-    the lowest translational pair and the lowest rotational mode (727.3 against 727.0 Hz,
-    1091.2 against 1091.0, 1536.5 against 1536.6 for N = 4; up to 0.04 % in all), which the
-    same example's N = 3 column and the exact planet modes make a rounding of the published
-    table rather than a model difference. Drivetrain-python's own test allows 1 %.
+    Measured: N = 3 and N = 5 agree within 0.047 Hz everywhere. N = 4 agrees to the decimal
+    except three values: the lowest translational pair 727.27 against 727.0 Hz, the next
+    pair 1091.2 against 1091.0, the lowest rotational mode 1536.5 against 1536.6 (at most
+    3.7e-4 relative). The same model and data reproduce the N = 3 and N = 5 columns and
+    N = 4's planet modes (1808.2, 5963.8, 6981.7, shared with N = 5) exactly, so we read these
+    three as a slip in the published (or transcribed) N = 4 column, not a model difference.
+    Drivetrain-python's own test allows 1 %.
     """
     rotational, pairs, planet = LIN_PARKER[n]
     expected = np.sort(np.array([*rotational, *pairs, *pairs, *planet * (n - 3)]))
     got = _lin_parker_example(n)
     assert got.size == expected.size == 3 * (n + 3)
-    if n == 3:
-        np.testing.assert_allclose(got, expected, rtol=0, atol=0.05 + 1e-9)
-    else:
+    if n == 4:
         np.testing.assert_allclose(got[1:], expected[1:], rtol=5e-4)
         assert got[0] < 1e-3
+    else:
+        np.testing.assert_allclose(got, expected, rtol=0, atol=0.05 + 1e-9)
 
 
 def _rigid_bearing_parameters(k):
@@ -305,7 +307,8 @@ def test_rigid_bearing_limit_is_exactly_the_classical_model():
 @pytest.mark.parametrize("gyroscopic", [False, True])
 def test_undamped_model_conserves_energy(gyroscopic):
     """Constant stiffness, no damping: energy (with the rotating frame's terms, the Jacobi
-    integral of the carrier frame) is constant along a random trajectory."""
+    integral of the carrier frame) is constant along a random trajectory over 0.05 rad of
+    carrier angle (about 70 periods of the highest mode) at rtol = atol = 1e-11."""
     params = _rigid_bearing_parameters(1e8)
     params = dataclasses.replace(
         params,
@@ -330,4 +333,4 @@ def test_undamped_model_conserves_energy(gyroscopic):
     q, qdot = model.unscale(x)
     energy = model.energy(q, qdot, [5e8] * 3, [6e8] * 3)
     drift = np.max(np.abs(energy / energy[0] - 1.0))
-    assert drift < 1e-6, drift
+    assert drift < 1e-8, drift  # measured 1.5e-10 either way
