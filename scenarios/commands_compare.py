@@ -5,6 +5,8 @@ from __future__ import annotations
 from .command_support import UsageError, add_command, emit_json, load_from_args
 
 VARIANTS = ("paper", "classical", "pin_compliant")
+# beside the torque balances: Lin and Parker's translational-torsional model (model.dofs)
+CHOICES = (*VARIANTS, "translational_torsional")
 
 
 def register(subparsers) -> None:
@@ -23,7 +25,8 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--variants",
         default=",".join(VARIANTS),
-        help="comma-separated torque balances (default: all three)",
+        help="comma-separated torque balances, or translational_torsional for the "
+        "Lin-Parker model (default: the three torque balances)",
     )
     parser.add_argument(
         "--sweep",
@@ -80,9 +83,9 @@ def compare_command(args) -> int:
     )
 
     variants = [v.strip() for v in args.variants.split(",") if v.strip()]
-    unknown = [v for v in variants if v not in VARIANTS]
+    unknown = [v for v in variants if v not in CHOICES]
     if unknown or not variants:
-        raise UsageError(f"--variants {args.variants!r}: choose from {', '.join(VARIANTS)}")
+        raise UsageError(f"--variants {args.variants!r}: choose from {', '.join(CHOICES)}")
     sweep_spec = _parse_sweep(args.sweep) if args.sweep else None
     scenario = load_from_args(args)
     results = compare_variants(scenario, variants, quiet=args.quiet)

@@ -36,6 +36,18 @@ def static_torque_balance(model) -> dict:
         tangential = static.sun_mesh_force * math.cos(
             g.sun_planet_operating_pressure_angle
         ) + static.ring_mesh_force * math.cos(g.ring_planet_operating_pressure_angle)
+    elif b.name == "translational_torsional":  # the planet bearings' tangential forces
+        q = dict(zip(b.dofs, static.deflection, strict=True))
+        tangential = [
+            model.params.shafts.planet_pin_stiffness
+            * (
+                q[f"planet{i + 1}_tangential"]
+                + q.get("carrier_x", 0.0) * math.sin(psi)
+                - q.get("carrier_y", 0.0) * math.cos(psi)
+                - g.center_distance * q["carrier"]
+            )
+            for i, psi in enumerate(g.planet_angles)
+        ]
     else:
         pins = [b.index(f"pin{i + 1}") for i in range(g.planets)]
         tangential = model.params.shafts.planet_pin_stiffness * static.deflection[pins]
@@ -90,7 +102,12 @@ def _variant(scenario, variant: str, quiet: bool) -> VariantResult:
 
     from .simulation_report import build_model, ias_analysis, simulate_scenario
 
-    chosen = scenario.with_overrides([f"model.torque_balance={variant}"])
+    if variant == "translational_torsional":
+        chosen = scenario.with_overrides(["model.dofs=translational_torsional"])
+    else:
+        chosen = scenario.with_overrides(
+            [f"model.torque_balance={variant}", "model.dofs=torsional"]
+        )
     model, _ = build_model(chosen)
     modes = modal_analysis(model)
     statics = static_torque_balance(model)
@@ -142,7 +159,12 @@ def _variant(scenario, variant: str, quiet: bool) -> VariantResult:
 
 
 def compare_variants(scenario, variants, quiet: bool = False) -> list[VariantResult]:
-    """Run ``scenario`` under each torque balance in ``variants``."""
+    """Run ``scenario`` under each torque balance in ``variants``.
+
+    ``'translational_torsional'`` runs Lin and Parker's model instead (``model.dofs``), with
+    the scenario's bearings and its ``planet_pin_stiffness`` as the planet bearings; the
+    torque balances run torsional whatever the scenario's ``model.dofs``.
+    """
     return [_variant(scenario, v, quiet) for v in variants]
 
 
