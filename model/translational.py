@@ -51,12 +51,13 @@ Rotating-frame terms
 In the carrier frame a translating body of mass m feels Coriolis forces ``2 m Omega_c`` and a
 centripetal softening ``m Omega_c^2`` on each translation, and each planet a constant
 centrifugal force ``m_p r_c Omega_c^2`` (Lin and Parker's G and K_Omega). They are an option,
-off by default: at the paper's carrier speed (3.8 rad/s) the softening is
-``m Omega_c^2 = 4.6 N/m`` on the planet beside bearings of 1e7-1e9 N/m (a frequency shift of
-order 1e-7), and the Coriolis coupling ``2 m Omega_c`` beside mesh damping of order 1e3 N s/m;
-and they make the matrices depend on the speed, so the undamped modes are no longer those of
-a symmetric pencil. With ``gyroscopic=True`` they are kept exactly (``Omega_c`` is the
-model's symbolic carrier speed).
+off by default, for two reasons. They are small at gearbox speeds: on the paper's set at
+900 r/min (``Omega_c`` = 18.8 rad/s, planet bearings 1e8 N/m, measured) they move the lowest
+rotational mode by 1.3e-6, split the translational pairs by up to 0.7 %, shift the planets
+0.04 um outwards, and change the carrier IAS by 9.8e-6 rad/s, 3e-4 of its peak-to-peak. And
+they make the matrices depend on the speed (an identified parameter) and the undamped modes
+those of a gyroscopic, no longer a symmetric, pencil. With ``gyroscopic=True`` they are kept
+exactly (``Omega_c`` is the model's symbolic carrier speed).
 
 Eccentricity
 ------------
