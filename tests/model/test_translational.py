@@ -334,3 +334,38 @@ def test_undamped_model_conserves_energy(gyroscopic):
     energy = model.energy(q, qdot, [5e8] * 3, [6e8] * 3)
     drift = np.max(np.abs(energy / energy[0] - 1.0))
     assert drift < 1e-8, drift  # measured 1.5e-10 either way
+
+
+@pytest.mark.slow
+def test_floating_sun_follows_its_eccentric_offset():
+    """A geometric eccentricity is a transmission error on the lines of action: a floating
+    sun (no bearing) absorbs it by orbiting so that its geometric centre stays put, at the
+    sun's rotation relative to the carrier; the sun meshes then barely feel it.
+
+    Measured on paper/sun_eccentricity with e = 10 um, phase 30 deg: orbit radius within
+    0.13 % of e, direction within 0.04 deg of ``theta_rel + phase + 180 deg``.
+    """
+    from planetias.model.simulation import Simulator
+    from planetias.scenarios.loader import load_scenario
+
+    scenario = load_scenario("paper/sun_eccentricity").with_overrides(
+        [
+            "model.dofs=translational_torsional",
+            "model.bearings.sun_N_per_m=0",
+            "model.planet_pin_stiffness_N_per_m=1e8",
+            "condition.sun_eccentricity.model=geometric",
+            "condition.sun_eccentricity.eccentricity_um=10",
+            "condition.sun_eccentricity.phase_deg=30",
+        ]
+    )
+    model = PlanetaryModel(scenario.parameters)
+    sol = Simulator(model, scenario.simulation).run(revolutions=0.25, floquet=False)
+    g = scenario.parameters.gearset
+    x = sol.displacement[model.dofs.index("sun_x")]
+    y = sol.displacement[model.dofs.index("sun_y")]
+    radius = np.hypot(x, y)
+    theta_rel = g.ring_teeth / g.sun_teeth * sol.carrier_angle
+    expected = theta_rel + math.radians(30) + math.pi
+    turn = np.angle(np.exp(1j * (np.arctan2(y, x) - expected)))
+    assert np.max(np.abs(radius / 10e-6 - 1.0)) < 0.01
+    assert np.degrees(np.max(np.abs(turn))) < 1.0
