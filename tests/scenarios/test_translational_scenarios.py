@@ -17,9 +17,9 @@ TRANSLATIONAL = [
 
 
 @pytest.mark.slow
-# healthy, and fault beside eccentricity (the other two conditions are its parts; all four
-# are run in docs/validation.md); about 5 s each
-@pytest.mark.parametrize("condition", ["healthy", "sun_fault_eccentricity"])
+# fault beside eccentricity (the other conditions are its parts; all four are run in
+# docs/validation.md, and the tutorial's compare command runs sun_fault); about 5 s
+@pytest.mark.parametrize("condition", ["sun_fault_eccentricity"])
 def test_run_paper_conditions_under_the_translational_model(condition, tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["run", f"paper/{condition}", "--out", str(out), "--json", *TRANSLATIONAL])
