@@ -73,6 +73,10 @@ FACTOR_RANGE = 1.6
 FACTOR_GRID = 21
 """Points of that search, equally spaced in the logarithm (about 5 % apart) [-]."""
 
+FLOOR_MARGIN = 4.0
+"""The numerical floor used is this many times the measured disagreement of two
+predictions (:meth:`Identifier.numerical_floor`) [-]."""
+
 INCONCLUSIVE = "inconclusive"
 """The verdict when even the best-fitting candidate does not explain the recording."""
 
@@ -298,10 +302,15 @@ class Identifier:
           (:meth:`.observation.EncoderObservation.second_order_shift`), a bound on the
           third-order remainder (about a tenth of it).
 
-        ``total`` adds them in quadrature. On a noise-free recording these, not the period
-        scatter, set the scale of the residuals: without them the healthy fit of every
-        noise-free recording stopped with "no step lowers the cost" at residuals of 1e5 noise
-        units (issue 9).
+        ``total`` adds them in quadrature, times :data:`FLOOR_MARGIN`. On a noise-free
+        recording these, not the period scatter, set the scale of the residuals: without
+        them the healthy fit of every noise-free recording stopped with "no step lowers the
+        cost" at residuals of 1e5 noise units (issue 9). The margin: a prediction's own
+        evaluation noise (the orbit's acceptance and the integrator's steps move with the
+        parameters) is about as large as the disagreement measured here, and at one unit a
+        residual the cost could not resolve differences of the size of the information
+        criteria's penalties; a noise-free healthy record then read "eccentricity" at a depth
+        of 0.018 (measured, December 2026).
         """
         lines = self.lines
         turn = lines // 2
@@ -314,7 +323,7 @@ class Identifier:
         return {
             "integration": integration,
             "observation": observation,
-            "total": math.hypot(integration, observation),
+            "total": FLOOR_MARGIN * math.hypot(integration, observation),
         }
 
     # -- the identification ----------------------------------------------------------------
