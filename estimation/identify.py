@@ -283,7 +283,7 @@ class Identifier:
             raise RecordingMismatchError(f"{data.source}: {check.reason}", check)
         return check
 
-    def _residuals(self, problem, average, scale, warm=None, floor=0.0) -> PeriodicResiduals:
+    def _residuals(self, problem, average, scale, warm, floor) -> PeriodicResiduals:
         res = PeriodicResiduals(problem, self.periodic, average, scale, floor)
         res.adopt_warm_start(warm)
         return res
@@ -442,7 +442,9 @@ class Identifier:
             problem = EstimationProblem(
                 self.model, self.ppr, start_k.residuals.problem.names, ref_k
             )
-            res = self._residuals(problem, average, scale, start_k.residuals.warm_start)
+            res = self._residuals(
+                problem, average, scale, start_k.residuals.warm_start, floor["total"]
+            )
             return Start(start_k.label, res, problem.theta_of(ref_k), start_k.meta)
 
         _, _, fit_f = run("localized fault", starts, lambda i: chosen[i].tooth, relay_tooth)
@@ -496,7 +498,9 @@ class Identifier:
             problem = EstimationProblem(
                 self.model, self.ppr, start_j.residuals.problem.names, values
             )
-            res = self._residuals(problem, average, scale, start_j.residuals.warm_start)
+            res = self._residuals(
+                problem, average, scale, start_j.residuals.warm_start, floor["total"]
+            )
             return Start(start_j.label, res, problem.theta_of(dict(values, **turned)), start_j.meta)
 
         run("both", starts, lambda i: tooth, relay)
