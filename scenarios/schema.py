@@ -132,6 +132,12 @@ def _choice(path: str, choices: tuple[Any, ...], **kw: Any) -> Key:
 
 _MM = 1e-3
 _DEG = math.pi / 180.0
+# Ranges: what a gearbox on this model can physically be, wide enough for a watch and a wind
+# turbine, narrow enough that no value overflows or underflows the model's arithmetic (a mass
+# of 1e-300 kg, a speed of 1e300 r/min). Relations between keys (a set that cannot mesh, a
+# record that does not fit in memory) are checked by the loader.
+_TEETH = 1000
+_MASS = (1e-4, 1e6)
 _SHAFT_FORMS = (("diameter_mm", "length_mm"), ("torsional_stiffness_Nm_per_rad",))
 
 
@@ -139,12 +145,13 @@ def _shaft(name: str, what: str) -> tuple[Section, Key, Key, Key]:
     path = f"shafts.{name}"
     return (
         Section(path, alternatives=_SHAFT_FORMS, doc=what),
-        _number(f"{path}.diameter_mm", "mm", _MM, gt=0, doc="shaft diameter d of Eq. 5"),
-        _number(f"{path}.length_mm", "mm", _MM, gt=0, doc="acting length l of Eq. 5"),
+        _number(f"{path}.diameter_mm", "mm", _MM, ge=0.5, le=5000, doc="shaft diameter d of Eq. 5"),
+        _number(f"{path}.length_mm", "mm", _MM, ge=1, le=100_000, doc="acting length l of Eq. 5"),
         Key(
             f"{path}.torsional_stiffness_Nm_per_rad",
             "stiffness",
             "N m/rad",
+            le=1e13,
             doc="k_t given directly; 0 = free, 'rigid' = clamped (DOF removed)",
         ),
     )
@@ -159,19 +166,22 @@ _TABLE: tuple[Key | Section, ...] = (
     Key("description", "str", default="", doc="one paragraph on what the scenario is"),
     # -- gear set (Table 1) ----------------------------------------------------------------
     Section("gearset", doc="the 2K-H planetary gear set (Table 1)"),
-    _integer("gearset.planets", ge=1, required=True, doc="number of equally spaced planets N"),
+    _integer(
+        "gearset.planets", ge=1, le=16, required=True, doc="number of equally spaced planets N"
+    ),
     Section("gearset.teeth", doc="tooth counts"),
-    _integer("gearset.teeth.sun", ge=1, required=True, doc="Z_s"),
-    _integer("gearset.teeth.planet", ge=1, required=True, doc="Z_p"),
-    _integer("gearset.teeth.ring", ge=1, required=True, doc="Z_r"),
-    _number("gearset.module_mm", "mm", _MM, gt=0, required=True, doc="module m"),
+    _integer("gearset.teeth.sun", ge=1, le=_TEETH, required=True, doc="Z_s"),
+    _integer("gearset.teeth.planet", ge=1, le=_TEETH, required=True, doc="Z_p"),
+    _integer("gearset.teeth.ring", ge=1, le=_TEETH, required=True, doc="Z_r"),
+    _number("gearset.module_mm", "mm", _MM, ge=0.05, le=100, required=True, doc="module m"),
     _number("gearset.pressure_angle_deg", "deg", _DEG, gt=0, lt=45, required=True, doc="alpha"),
-    _number("gearset.face_width_mm", "mm", _MM, gt=0, required=True, doc="face width L"),
+    _number("gearset.face_width_mm", "mm", _MM, ge=0.1, le=2000, required=True, doc="face width L"),
     _number(
         "gearset.center_distance_mm",
         "mm",
         _MM,
         gt=0,
+        le=10_000,
         nullable=True,
         doc="carrier radius r_c; null = standard sun-planet distance m (Z_s + Z_p)/2",
     ),
@@ -202,16 +212,35 @@ _TABLE: tuple[Key | Section, ...] = (
         "mm",
         _MM,
         ge=0,
+        le=1000,
         default=1.0,
         doc="least tip-to-tip gap between neighbouring planets",
     ),
     Section("gearset.masses_kg", doc="masses (Table 1)"),
-    _number("gearset.masses_kg.sun", "kg", gt=0, required=True, doc="sun mass"),
-    _number("gearset.masses_kg.planet", "kg", gt=0, required=True, doc="mass of one planet"),
-    _number("gearset.masses_kg.ring", "kg", gt=0, required=True, doc="ring mass"),
-    _number("gearset.masses_kg.carrier", "kg", gt=0, required=True, doc="carrier mass"),
+    _number("gearset.masses_kg.sun", "kg", ge=_MASS[0], le=_MASS[1], required=True, doc="sun mass"),
+    _number(
+        "gearset.masses_kg.planet",
+        "kg",
+        ge=_MASS[0],
+        le=_MASS[1],
+        required=True,
+        doc="mass of one planet",
+    ),
+    _number(
+        "gearset.masses_kg.ring", "kg", ge=_MASS[0], le=_MASS[1], required=True, doc="ring mass"
+    ),
+    _number(
+        "gearset.masses_kg.carrier",
+        "kg",
+        ge=_MASS[0],
+        le=_MASS[1],
+        required=True,
+        doc="carrier mass",
+    ),
     Section("gearset.material", doc="gear material (Table 1)"),
-    _number("gearset.material.youngs_modulus_GPa", "GPa", 1e9, gt=0, default=210.0, doc="E"),
+    _number(
+        "gearset.material.youngs_modulus_GPa", "GPa", 1e9, ge=0.1, le=1500, default=210.0, doc="E"
+    ),
     _number("gearset.material.poisson_ratio", gt=-1, lt=0.5, default=0.28, doc="nu"),
     # -- shafts and supports (Eq. 5) --------------------------------------------------------
     Section("shafts", doc="torsional shafts and supports of the central members (Eq. 5)"),
@@ -219,7 +248,8 @@ _TABLE: tuple[Key | Section, ...] = (
         "shafts.shear_modulus_GPa",
         "GPa",
         1e9,
-        gt=0,
+        ge=0.05,
+        le=1000,
         nullable=True,
         doc="G of Eq. 5; null = E/(2(1 + nu)) of the gear material",
     ),
@@ -237,7 +267,8 @@ _TABLE: tuple[Key | Section, ...] = (
     _number(
         "model.planet_pin_stiffness_N_per_m",
         "N/m",
-        gt=0,
+        ge=1e3,
+        le=1e14,
         required=True,
         doc="k_pi of Eq. 2: planet shaft bending stiffness",
     ),
@@ -257,14 +288,16 @@ _TABLE: tuple[Key | Section, ...] = (
     _number(
         "mesh_stiffness.constant_N_per_m.sun_planet",
         "N/m",
-        gt=0,
+        ge=1e4,
+        le=1e13,
         when=("mesh_stiffness.method", ("constant",)),
         doc="k_sp for method constant",
     ),
     _number(
         "mesh_stiffness.constant_N_per_m.ring_planet",
         "N/m",
-        gt=0,
+        ge=1e4,
+        le=1e13,
         when=("mesh_stiffness.method", ("constant",)),
         doc="k_rp for method constant",
     ),
@@ -275,11 +308,16 @@ _TABLE: tuple[Key | Section, ...] = (
         doc="add the fillet-foundation compliance",
     ),
     _integer(
-        "mesh_stiffness.fourier_harmonics", ge=1, default=15, doc="harmonics of the mesh order"
+        "mesh_stiffness.fourier_harmonics",
+        ge=1,
+        le=200,
+        default=15,
+        doc="harmonics of the mesh order",
     ),
     _integer(
         "mesh_stiffness.fault_harmonics",
         ge=1,
+        le=5000,
         default=300,
         doc="harmonics of the relative sun rotation for the fault",
     ),
@@ -289,15 +327,20 @@ _TABLE: tuple[Key | Section, ...] = (
         "operating.input_speed_rpm",
         "r/min",
         2 * math.pi / 60,
-        gt=0,
+        ge=0.1,
+        le=100_000,
         required=True,
         doc="motor (sun) speed",
     ),
-    _number("operating.load_torque_Nm", "N m", ge=0, required=True, doc="load on the carrier"),
+    _number(
+        "operating.load_torque_Nm", "N m", ge=0, le=1e7, required=True, doc="load on the carrier"
+    ),
     # -- condition (Section 3.2-3.3) ---------------------------------------------------------
     Section("condition", doc="gearbox condition; absent or empty = healthy"),
     Section("condition.sun_fault", presence=True, doc="a localized fault on one sun tooth"),
-    _integer("condition.sun_fault.tooth", ge=0, default=0, doc="index of the faulty tooth"),
+    _integer(
+        "condition.sun_fault.tooth", ge=0, le=_TEETH - 1, default=0, doc="index of the faulty tooth"
+    ),
     _choice(
         "condition.sun_fault.kind",
         ("uniform", "thickness", "spall"),
@@ -317,6 +360,7 @@ _TABLE: tuple[Key | Section, ...] = (
         "mm",
         _MM,
         ge=0,
+        le=1000,
         default=0.0,
         when=("condition.sun_fault.kind", ("thickness",)),
         doc="tooth-thickness reduction",
@@ -327,6 +371,7 @@ _TABLE: tuple[Key | Section, ...] = (
             "mm",
             _MM,
             ge=0,
+            le=2000,
             default=0.0,
             when=("condition.sun_fault.kind", ("spall",)),
             doc=f"spall {dim}",
@@ -362,6 +407,7 @@ _TABLE: tuple[Key | Section, ...] = (
         "um",
         1e-6,
         ge=0,
+        le=100_000,
         default=0.0,
         when=("condition.sun_eccentricity.model", ("geometric",)),
         doc="sun centre offset e",
@@ -369,7 +415,15 @@ _TABLE: tuple[Key | Section, ...] = (
     # -- simulation ---------------------------------------------------------------------------
     Section("simulation", doc="how the simulation is run"),
     _choice("simulation.integrator", ("cvodes", "idas"), required=True, doc="SUNDIALS solver"),
-    _number("simulation.carrier_revolutions", "rev", gt=0, required=True, doc="record length"),
+    _number(
+        "simulation.carrier_revolutions",
+        "rev",
+        gt=0,
+        le=100_000,
+        required=True,
+        doc="record length (its memory is checked too: simulation.carrier_revolutions x "
+        "encoder.ppr samples)",
+    ),
     _number("simulation.rtol", ge=1e-14, le=1e-2, default=1e-8, doc="relative tolerance"),
     _number("simulation.atol", ge=1e-14, le=1e-2, default=1e-8, doc="absolute tolerance"),
     _choice(
@@ -381,12 +435,13 @@ _TABLE: tuple[Key | Section, ...] = (
     Key("simulation.jit", "bool", default=False, doc="JIT-compile the right-hand side"),
     # -- encoder (Section 6) -----------------------------------------------------------------
     Section("encoder", doc="the carrier encoder and its artefacts"),
-    _integer("encoder.ppr", ge=16, required=True, doc="pulses per revolution"),
+    _integer("encoder.ppr", ge=16, le=10_000_000, required=True, doc="pulses per revolution"),
     _number(
         "encoder.counter_clock_MHz",
         "MHz",
         1e6,
-        gt=0,
+        ge=1e-3,
+        le=1e6,
         nullable=True,
         doc="edge-timing counter clock; null = ideal timing",
     ),
@@ -395,18 +450,24 @@ _TABLE: tuple[Key | Section, ...] = (
         "urad",
         1e-6,
         ge=0,
+        le=1e5,
         default=0.0,
         doc="line-spacing error, rms",
     ),
-    _number("encoder.timing_jitter_ns", "ns", 1e-9, ge=0, default=0.0, doc="edge timing jitter"),
+    _number(
+        "encoder.timing_jitter_ns", "ns", 1e-9, ge=0, le=1e9, default=0.0, doc="edge timing jitter"
+    ),
     _number(
         "encoder.ias_noise_rad_per_s",
         "rad/s",
         ge=0,
+        le=1e5,
         default=0.0,
         doc="white noise added to the IAS",
     ),
-    _integer("encoder.seed", ge=0, default=0, doc="seed of the artefacts' random numbers"),
+    _integer(
+        "encoder.seed", ge=0, le=2**63 - 1, default=0, doc="seed of the artefacts' random numbers"
+    ),
 )
 
 KEYS: dict[str, Key] = {row.path: row for row in _TABLE if isinstance(row, Key)}
@@ -453,15 +514,16 @@ def _range_text(key: Key) -> str:
 def expectation(key: Key) -> str:
     """What a valid value of ``key`` looks like, e.g. 'a positive integer'."""
     if key.kind == "int":
-        if key.ge == 1 and key.le is None:
+        if key.ge == 1 and key.le is None and key.lt is None:
             return "a positive integer"
-        if key.ge == 0 and key.le is None:
+        if key.ge == 0 and key.le is None and key.lt is None:
             return "a non-negative integer"
         return f"an integer {_range_text(key)}".rstrip()
     if key.kind == "float":
         return f"a number {_range_text(key)}".rstrip()
     if key.kind == "stiffness":
-        return f"a number >= 0 or '{RIGID}'"
+        upper = f" and <= {key.le:g}" if key.le is not None else ""
+        return f"a number >= 0{upper} or '{RIGID}'"
     if key.kind == "bool":
         return "true or false"
     if key.kind == "str":

@@ -13,6 +13,11 @@ from .schema import KEYS, RIGID, SECTIONS, Key, Section, children, expectation
 __all__ = ["check_value", "lookup", "unknown_key_message", "validate_document"]
 
 
+#: Problems spelled out in one message; the rest are counted (a hostile document with
+#: thousands of unknown keys must not cost a "did you mean" search each).
+MAX_PROBLEMS = 10
+
+
 def _parent(path: str) -> str:
     return path.rpartition(".")[0]
 
@@ -49,7 +54,7 @@ def check_value(key: Key, value: Any) -> tuple[Any, str | None]:
         if not math.isfinite(value):
             return value, bad + " (finite)"
         if key.kind == "stiffness":
-            return float(value), (None if value >= 0 else bad)
+            return float(value), (None if value >= 0 and _in_range(key, value) else bad)
         return float(value), (None if _in_range(key, value) else bad)
     if key.kind == "bool":
         return value, (None if isinstance(value, bool) else bad)
@@ -124,6 +129,9 @@ def _walk(
     note: Any,
 ) -> None:
     for name, value in mapping.items():
+        if len(problems["unknown"]) + len(problems["invalid"]) >= MAX_PROBLEMS:
+            problems["more"].append(name)  # not checked: the message is long enough
+            continue
         if not isinstance(name, str):
             where = prefix or "the top level"
             problems["unknown"].append(f"{where}: key {show_value(name)} is not a string")
@@ -215,11 +223,12 @@ def validate_document(
 
     values: dict[str, Any] = {}
     present: set[str] = {""}
-    problems: dict[str, list[str]] = {"unknown": [], "invalid": []}
+    problems: dict[str, list[str]] = {"unknown": [], "invalid": [], "more": []}
     _walk(raw, "", values, present, problems, note)
+    more = f"; {len(problems['more'])} more key(s) not checked" if problems["more"] else ""
     for kind in ("unknown", "invalid"):
         if problems[kind]:
-            raise ScenarioError("; ".join(problems[kind]), source=source)
+            raise ScenarioError("; ".join(problems[kind][:MAX_PROBLEMS]) + more, source=source)
 
     active = _active(present)
     missing: list[tuple[str, str]] = []  # (key, why it is needed)

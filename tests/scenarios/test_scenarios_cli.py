@@ -120,7 +120,7 @@ def test_console_script_in_a_subprocess(tmp_path):
     assert done.returncode == 2
     assert done.stdout == ""
     assert done.stderr == (
-        f"planetias: error: {bad}: gearset.teeth.sun = -3: must be a positive integer\n"
+        f"planetias: error: {bad}: gearset.teeth.sun = -3: must be an integer in [1, 1000]\n"
     )
 
 

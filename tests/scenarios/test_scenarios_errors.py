@@ -51,7 +51,7 @@ FILE_CASES = {
     "wrong type": (
         "  module_mm: 1.5",
         "  module_mm: big",
-        ["gearset.module_mm = 'big': must be a number > 0"],
+        ["gearset.module_mm = 'big': must be a number in [0.05, 100]"],
     ),
     "out of range": (
         "  pressure_angle_deg: 20.0",
@@ -66,17 +66,17 @@ FILE_CASES = {
     "non-integer teeth": (
         "    sun: 21\n",
         "    sun: 21.5\n",
-        ["gearset.teeth.sun = 21.5: must be a positive integer"],
+        ["gearset.teeth.sun = 21.5: must be an integer in [1, 1000]"],
     ),
     "negative teeth": (
         "    sun: 21\n",
         "    sun: -3\n",
-        ["gearset.teeth.sun = -3: must be a positive integer"],
+        ["gearset.teeth.sun = -3: must be an integer in [1, 1000]"],
     ),
     "boolean is not a number": (
         "  load_torque_Nm: 75.0",
         "  load_torque_Nm: true",
-        ["operating.load_torque_Nm = true: must be a number >= 0"],
+        ["operating.load_torque_Nm = true: must be a number in [0, 1e+07]"],
     ),
     "choice with suggestion": (
         "  integrator: cvodes",
@@ -118,7 +118,10 @@ FILE_CASES = {
     "negative stiffness": (
         "torsional_stiffness_Nm_per_rad: 1.0e7",
         "torsional_stiffness_Nm_per_rad: -1.0e7",
-        ["shafts.ring.torsional_stiffness_Nm_per_rad = -10000000.0: must be a number >= 0 or"],
+        [
+            "shafts.ring.torsional_stiffness_Nm_per_rad = -10000000.0: must be",
+            "a number >= 0 and <= 1e+13 or 'rigid'",
+        ],
     ),
 }
 
@@ -189,7 +192,7 @@ def test_fault_section_needs_its_stiffness_loss(capsys):
         ("gearset.teeth.sun=[1, 2", ["YAML syntax error"]),
         (
             "gearset.teeth.sun=-3",
-            ["gearset.teeth.sun = -3 (from --set): must be a positive integer"],
+            ["gearset.teeth.sun = -3 (from --set): must be an integer in [1, 1000]"],
         ),
     ],
 )
@@ -275,7 +278,7 @@ def test_errors_are_scenario_errors_in_the_api(tmp_path):
     path = edited(tmp_path, "    sun: 21\n", "    sun: -3\n")
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
-    assert str(info.value) == f"{path}: gearset.teeth.sun = -3: must be a positive integer"
+    assert str(info.value) == f"{path}: gearset.teeth.sun = -3: must be an integer in [1, 1000]"
     document = load_yaml_file(SCENARIO_DIR / "paper" / "healthy.yaml")
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(document, overrides=["gearset.planets=4"])
