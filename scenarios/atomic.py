@@ -13,7 +13,14 @@ leaves the target untouched.
 
 :func:`atomic_output_dir` stages a whole directory's worth of outputs in a hidden folder
 inside the target and moves them in only when the block completes, so a crash or Ctrl-C in
-the middle of a run leaves no new file at all (and no half-written one, ever).
+the middle of a run leaves no new file at all (and no half-written one, ever). The set is a
+unit: the folder's manifest (``.planetias-manifest.json``) lists the files of the last run,
+and the files of that earlier set that the new run does not write are removed when it moves
+in, so old figures never stand beside a new summary. :func:`atomic_write_files` does the same
+for a few files in one folder (a recording and its truth file).
+
+Temporary names carry the process id (``.planetias-tmp-<pid>-...``); those of a process that
+no longer runs (a SIGKILL, a power loss) are removed by the next write into the same folder.
 """
 
 from __future__ import annotations
@@ -32,11 +39,59 @@ __all__ = [
     "atomic_open",
     "atomic_output_dir",
     "atomic_write_bytes",
+    "atomic_write_files",
     "atomic_write_json",
     "atomic_write_text",
+    "remove_stale_temporaries",
 ]
 
 _TEMP_PREFIX = ".planetias-tmp-"
+MANIFEST = ".planetias-manifest.json"
+"""The file in an output folder that lists the files of its last run."""
+
+
+def _temp_prefix() -> str:
+    return f"{_TEMP_PREFIX}{os.getpid()}-"
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists (another user's) or cannot be told: leave it
+    return True
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove ``.planetias-tmp-<pid>-*`` files and folders of processes that no longer run.
+
+    Returns
+    -------
+    list of Path
+        What was removed (names without a process id, from older versions, are left).
+    """
+    removed = []
+    try:
+        entries = list(Path(folder).iterdir())
+    except OSError:
+        return removed
+    for entry in entries:
+        if not entry.name.startswith(_TEMP_PREFIX):
+            continue
+        pid_text = entry.name[len(_TEMP_PREFIX) :].partition("-")[0]
+        if not pid_text.isdigit() or _alive(int(pid_text)):
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                entry.unlink()
+        removed.append(entry)
+    return removed
 
 
 def _umask_mode() -> int:
@@ -69,7 +124,8 @@ def atomic_open(
     if mode not in ("w", "wb"):
         raise ValueError(f"{mode=} must be 'w' or 'wb'")
     target = Path(path)
-    fd, temp = tempfile.mkstemp(prefix=_TEMP_PREFIX + target.name + ".", dir=target.parent)
+    remove_stale_temporaries(target.parent)
+    fd, temp = tempfile.mkstemp(prefix=_temp_prefix() + target.name + ".", dir=target.parent)
     try:
         text = mode == "w"
         with os.fdopen(fd, mode, encoding=encoding if text else None) as handle:
@@ -102,6 +158,50 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any, indent: int = 2) -
     """Write ``obj`` as strict JSON (no NaN/Infinity) to ``path`` atomically."""
     text = json.dumps(obj, indent=indent, allow_nan=False) + "\n"
     return atomic_write_text(path, text)
+
+
+def atomic_write_files(files: dict[str | os.PathLike[str], bytes]) -> list[Path]:
+    """Write several files as a unit: all to temporaries first, then each moved in.
+
+    Parameters
+    ----------
+    files : dict of path -> bytes
+        The files, moved in the order given (put the one the others describe first: the
+        recording before its truth file). Their folders must exist.
+
+    Returns
+    -------
+    list of Path
+        The paths written.
+
+    Notes
+    -----
+    Nothing is replaced until every temporary is written and flushed to disk, so a failure
+    or Ctrl-C while writing leaves every old file as it was. Only a hard kill between the
+    moves (microseconds) can leave some new files beside old ones.
+    """
+    staged: list[tuple[str, Path]] = []
+    try:
+        for path, data in files.items():
+            target = Path(path)
+            remove_stale_temporaries(target.parent)
+            fd, temp = tempfile.mkstemp(
+                prefix=_temp_prefix() + target.name + ".", dir=target.parent
+            )
+            staged.append((temp, target))
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(data)
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.chmod(temp, _umask_mode())
+        for temp, target in staged:
+            os.replace(temp, target)
+    except BaseException:
+        for temp, _ in staged:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(temp)
+        raise
+    return [target for _, target in staged]
 
 
 class OutputDir:
@@ -143,18 +243,46 @@ class OutputDir:
         """Stage ``obj`` as strict JSON; return its final path."""
         return self.write_text(name, json.dumps(obj, indent=indent, allow_nan=False) + "\n")
 
+    def _previous_set(self) -> list[str]:
+        try:
+            listed = json.loads((self.target / MANIFEST).read_text(encoding="utf-8"))["files"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return []
+        if not isinstance(listed, list):
+            return []
+        names = []
+        for name in listed:
+            if not isinstance(name, str):
+                continue
+            relative = Path(name)
+            if relative.is_absolute() or ".." in relative.parts or not relative.parts:
+                continue  # a manifest never names files outside the folder
+            names.append(relative.as_posix())
+        return names
+
     def _commit(self) -> None:
         mode = _umask_mode()
         staged = sorted(p for p in self.staging.rglob("*") if p.is_file())
         for file in staged:
             with open(file, "rb") as handle:
                 os.fsync(handle.fileno())
+        names = [file.relative_to(self.staging).as_posix() for file in staged]
+        manifest = self.staging / MANIFEST
+        manifest.write_text(json.dumps({"files": names}, indent=2) + "\n", encoding="utf-8")
+        previous = self._previous_set()
         for file in staged:
             final = self.target / file.relative_to(self.staging)
             final.parent.mkdir(parents=True, exist_ok=True)
             os.chmod(file, mode)
             os.replace(file, final)
             self.written.append(final)
+        os.chmod(manifest, mode)
+        os.replace(manifest, self.target / MANIFEST)
+        for name in sorted(set(previous) - set(names)):
+            old = self.target / name
+            if old.is_file() and not old.is_symlink():
+                with contextlib.suppress(OSError):
+                    old.unlink()
 
 
 @contextlib.contextmanager
@@ -164,8 +292,9 @@ def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[OutputDir]:
     Parameters
     ----------
     path : path-like
-        The output folder (created with its parents if needed; other files in it are kept,
-        files of the same name are replaced).
+        The output folder (created with its parents if needed). Files of the same name are
+        replaced; files of the previous run's set (listed in its manifest) that this run does
+        not write are removed; other files are kept.
 
     Yields
     ------
@@ -177,15 +306,27 @@ def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[OutputDir]:
     -----
     Each file is replaced atomically; the set is moved in after everything was written, so
     an exception or Ctrl-C inside the block leaves the folder as it was. Only a hard kill
-    (SIGKILL, power loss) can leave the hidden ``.planetias-tmp-*`` staging folder behind,
-    never a half-written output file.
+    (SIGKILL, power loss) can leave the hidden ``.planetias-tmp-<pid>-*`` staging folder
+    behind, never a half-written output file; the next run into the folder removes it.
     """
     target = Path(path)
+    created = []  # folders made here, removed again if the run fails
+    folder = target
+    while not folder.exists() and folder.parent != folder:
+        created.append(folder)
+        folder = folder.parent
     target.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=_TEMP_PREFIX, dir=target))
+    remove_stale_temporaries(target)
+    staging = Path(tempfile.mkdtemp(prefix=_temp_prefix(), dir=target))
     out = OutputDir(target, staging)
     try:
         yield out
         out._commit()
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        for made in created:  # innermost first; only while empty
+            with contextlib.suppress(OSError):
+                made.rmdir()
+        raise
     finally:
         shutil.rmtree(staging, ignore_errors=True)

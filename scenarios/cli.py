@@ -23,10 +23,16 @@ module is imported. To add a command, create such a file with a ``register`` fun
 ``--quiet`` and ``--traceback``. Nothing else needs editing. Keep imports of heavy modules
 (casadi, matplotlib) inside the handler so that every command starts fast.
 
-Exit codes: 0 success; 1 a failed computation (:class:`CommandFailed`, ``RuntimeError``,
-``OSError`` while writing); 2 bad input (command line, scenario file, ``--set``). Errors are
-one line on stderr, ``planetias: error: <message>``, never a traceback (``--traceback``
-shows it for an unexpected error).
+Exit codes, the same in every command: 0 success; 1 a failed computation
+(:class:`CommandFailed`, ``RuntimeError``, ``OSError`` while writing); 2 bad input (command
+line, scenario file, ``--set``, an ``--out`` that cannot be written or is an input); 130
+interrupted (Ctrl-C; 143 for SIGTERM). Errors are one line on stderr, ``planetias: error:
+<message>``, never a traceback (``--traceback`` shows it for an unexpected error).
+
+Ctrl-C inside CasADi's SUNDIALS integrators comes back as a ``RuntimeError`` (or a
+simulation error built from it), not a ``KeyboardInterrupt``: :func:`main` installs its own
+SIGINT handler that records the signal before raising, and whatever error follows a recorded
+signal is reported as an interrupt, never as a failed computation.
 """
 
 from __future__ import annotations
@@ -41,8 +47,16 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from typing import ClassVar
 
-from .command_support import EXIT_FAILED, EXIT_OK, EXIT_USAGE, CommandFailed, UsageError
+from .command_support import (
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+    CommandFailed,
+    UsageError,
+)
 
 __all__ = ["build_parser", "command_modules", "main"]
 
@@ -53,6 +67,34 @@ COMMAND_PREFIX = "commands_"
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises :class:`UsageError` instead of printing and exiting."""
 
+    #: The command line being parsed (set by :func:`_run`), to name unknown options.
+    argv: ClassVar[list[str]] = []
+
+    def _command_parser(self) -> argparse.ArgumentParser | None:
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for token in self.argv:
+                    if token in action.choices:
+                        return action.choices[token]
+        return None
+
+    def _unknown_options(self) -> list[str]:
+        if self._subparsers is not None:  # the top level: ask the command's parser
+            command = self._command_parser()
+            return command._unknown_options() if isinstance(command, _Parser) else []
+        known = set(self._option_string_actions)
+        notes = []
+        for token in self.argv:
+            if token == "--":
+                break
+            name = token.partition("=")[0]
+            if not name.startswith("-") or name in known or re.fullmatch(r"-\d.*", name):
+                continue
+            close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            notes.append(f"unknown option '{name}'{hint}")
+        return notes
+
     def error(self, message: str) -> None:  # type: ignore[override]
         choice = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
         if choice:
@@ -60,6 +102,11 @@ class _Parser(argparse.ArgumentParser):
             close = difflib.get_close_matches(choice.group(1), options, n=1)
             if close:
                 message += f"; did you mean '{close[0]}'?"
+        unknown = self._unknown_options()
+        if unknown and message.startswith("unrecognized arguments"):
+            message = "; ".join(unknown)
+        elif unknown:
+            message = f"{'; '.join(unknown)}; {message}"
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
@@ -106,47 +153,90 @@ def _say(message: str) -> None:
     print(f"{PROG}: error: {text}", file=sys.stderr)
 
 
+class _Signals:
+    """The last SIGINT/SIGTERM received while a command runs (0: none)."""
+
+    received = 0
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    _Signals.received = signum
+    raise KeyboardInterrupt  # unwinds context managers: atomic outputs clean up
+
+
 def _terminate(signum: int, frame: object) -> None:
+    _Signals.received = signum
     raise SystemExit(128 + signum)  # unwinds context managers: atomic outputs clean up
 
 
-def _run(argv: list[str]) -> int:
-    import yaml
+def _interrupted_code() -> int | None:
+    """The exit code of a recorded signal (130 for SIGINT), or None."""
+    signum = _Signals.received
+    if not signum:
+        return None
+    print(f"{PROG}: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED if signum == signal.SIGINT else 128 + signum
 
+
+def _run(argv: list[str]) -> int:
     parser, broken = build_parser()
+    _Parser.argv = argv
     try:
         args = parser.parse_args(argv)
     except UsageError as error:
         note = f" [unavailable command modules: {'; '.join(broken)}]" if broken else ""
         _say(f"{error}{note}")
         return EXIT_USAGE
+    finally:
+        _Parser.argv = []
+    code = _handle(args)
+    interrupted = _interrupted_code()  # a signal the handler swallowed (CasADi does)
+    return code if interrupted is None else interrupted
+
+
+def _handle(args: argparse.Namespace) -> int:
+    """Run the handler; every error becomes one line and an exit code."""
     try:
         code = args.handler(args)
-    except FileNotFoundError as error:
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as error:  # reported as one line below
+        interrupted = _interrupted_code()
+        if interrupted is not None:  # "solver failed" after Ctrl-C is an interrupt
+            return interrupted
+        return _report(error, args)
+    return EXIT_OK if code is None else int(code)
+
+
+def _report(error: BaseException, args: argparse.Namespace) -> int:
+    """One line on stderr for ``error`` and its exit code."""
+    import yaml
+
+    if isinstance(error, FileNotFoundError):
         _say(f"{error.filename}: {error.strerror}" if error.filename else str(error))
         return EXIT_USAGE
-    except (ValueError, yaml.YAMLError, UsageError) as error:
+    if isinstance(error, (ValueError, yaml.YAMLError, UsageError)):
         _say(str(error))  # ScenarioError is a ValueError
         return EXIT_USAGE
-    except CommandFailed as error:
+    if isinstance(error, CommandFailed):
         _say(str(error))
         return EXIT_FAILED
-    except BrokenPipeError:
+    if isinstance(error, BrokenPipeError):
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_FAILED
-    except (RuntimeError, OSError, ArithmeticError, MemoryError) as error:
+    if isinstance(error, (RuntimeError, OSError, ArithmeticError, MemoryError)):
         _say(f"{args.command_name} failed: {type(error).__name__}: {error}")
         return EXIT_FAILED
-    except Exception as error:
-        if getattr(args, "traceback", False):
-            traceback.print_exc()
-        _say(
-            f"internal error in '{args.command_name}': {type(error).__name__}: {error} "
-            "(rerun with --traceback and report it)"
-        )
-        return EXIT_FAILED
-    return EXIT_OK if code is None else int(code)
+    if not isinstance(error, Exception):
+        raise error
+    if getattr(args, "traceback", False):
+        traceback.print_exception(error)
+    _say(
+        f"internal error in '{args.command_name}': {type(error).__name__}: {error} "
+        "(rerun with --traceback and report it)"
+    )
+    return EXIT_FAILED
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -163,21 +253,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         The exit code: 0 success, 1 failed computation, 2 bad input, 130 interrupted.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    previous = None
-    try:
-        previous = signal.signal(signal.SIGTERM, _terminate)
-    except (ValueError, OSError):  # not the main thread
-        previous = None
+    previous = {}
+    _Signals.received = 0
+    for signum, handler in ((signal.SIGTERM, _terminate), (signal.SIGINT, _interrupt)):
+        try:
+            previous[signum] = signal.signal(signum, handler)
+        except (ValueError, OSError):  # not the main thread
+            pass
     try:
         return _run(argv)
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except SystemExit as exit_:  # --help, --version, SIGTERM
+        if _Signals.received and _Signals.received != signal.SIGINT:
+            print(f"{PROG}: interrupted", file=sys.stderr)
         return exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        _Signals.received = 0
 
 
 if __name__ == "__main__":

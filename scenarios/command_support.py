@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
 from collections.abc import Callable, Mapping
 from fractions import Fraction
@@ -24,15 +25,21 @@ __all__ = [
     "UsageError",
     "add_command",
     "add_overrides_option",
+    "check_output_dir",
+    "check_output_file",
     "emit_json",
     "format_mapping",
     "jsonable",
     "load_from_args",
+    "non_negative_int",
+    "positive_int",
+    "scenario_inputs",
 ]
 
 EXIT_OK = 0
 EXIT_FAILED = 1  # a computation failed
-EXIT_USAGE = 2  # bad input: command line, scenario file, --set
+EXIT_USAGE = 2  # bad input: command line, scenario file, --set, an --out that cannot be written
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT); SIGTERM gives 143
 
 
 class UsageError(Exception):
@@ -81,7 +88,11 @@ def add_command(
         The command's parser, to add its own options to.
     """
     parser = subparsers.add_parser(
-        name, help=help, description=description or help, aliases=list(aliases)
+        name,
+        help=help,
+        description=description or help,
+        aliases=list(aliases),
+        allow_abbrev=False,  # '--ou x' is a typo, not '--out x'
     )
     if scenario:
         parser.add_argument(
@@ -178,3 +189,129 @@ def format_mapping(data: Mapping[str, Any], indent: int = 0) -> str:
         else:
             lines.append(f"{pad}{key}: {_scalar(value) if value != {} else '{}'}")
     return "\n".join(lines)
+
+
+# -- option checks, made before any work starts -----------------------------------------------
+def positive_int(text: str) -> int:
+    """An argparse ``type``: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be a positive integer")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """An argparse ``type``: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} must be a non-negative integer")
+    return value
+
+
+def scenario_inputs(args: argparse.Namespace) -> list[str]:
+    """The files a command reads: its scenario (resolved if shipped) and recording."""
+    from .errors import ScenarioError
+    from .loader import resolve_scenario
+
+    inputs = []
+    for name in ("scenario", "recording"):
+        spec = getattr(args, name, None)
+        if not spec:
+            continue
+        try:
+            inputs.append(str(resolve_scenario(spec)[0]) if name == "scenario" else spec)
+        except ScenarioError:
+            continue  # reported when it is loaded
+    return inputs
+
+
+def _same_file(a: Path, b: str) -> bool:
+    try:
+        if a.exists() and Path(b).exists():
+            return os.path.samefile(a, b)
+        return a.resolve() == Path(b).resolve()
+    except OSError:
+        return False
+
+
+def _writable_folder(folder: Path, shown: str, option: str) -> None:
+    existing = folder
+    while not existing.exists():  # the folders up to the first that exists will be created
+        if existing.parent == existing:
+            break
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UsageError(f"{option} {shown!r}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {shown!r}: the folder {existing} is not writable")
+
+
+def check_output_file(
+    path: str | None, inputs: Any = (), option: str = "--out", create_folder: bool = False
+) -> Path:
+    """Check an output file before any work: a name, in a writable folder, not an input.
+
+    Parameters
+    ----------
+    path : str
+        The option's value.
+    inputs : iterable of str
+        Files the command reads (never written over).
+    option : str
+        The option's name, for messages.
+    create_folder : bool
+        The command creates a missing folder (otherwise it must exist).
+
+    Raises
+    ------
+    UsageError
+        Exit code 2, one line.
+    """
+    if path is None or not str(path).strip():
+        raise UsageError(f"{option} {path!r}: give a file name")
+    out = Path(path)
+    if out.is_dir():
+        raise UsageError(f"{option} {path!r} is a folder; give a file name")
+    if not create_folder and not out.parent.is_dir():
+        what = "is not a folder" if out.parent.exists() else "does not exist"
+        raise UsageError(f"{option} {path!r}: the folder {out.parent} {what}")
+    _writable_folder(out.parent, str(path), option)
+    if out.exists() and not os.access(out, os.W_OK):
+        raise UsageError(f"{option} {path!r}: the file is not writable")
+    for source in inputs:
+        if source and _same_file(out, str(source)):
+            raise UsageError(
+                f"{option} {path!r} is the input {source}: a command never writes over its "
+                "own input"
+            )
+    return out
+
+
+def check_output_dir(path: str | None, inputs: Any = (), option: str = "--out") -> Path:
+    """Check an output folder before any work: a name, a folder (or creatable), writable,
+    not an input file.
+
+    Raises
+    ------
+    UsageError
+        Exit code 2, one line.
+    """
+    if path is None or not str(path).strip():
+        raise UsageError(f"{option} {path!r}: give a folder name")
+    out = Path(path)
+    for source in inputs:
+        if source and _same_file(out, str(source)):
+            raise UsageError(
+                f"{option} {path!r} is the input {source}: a command never writes over its "
+                "own input"
+            )
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{option} {path!r} is a file, not a folder")
+    _writable_folder(out, str(path), option)
+    return out

@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from .command_support import UsageError, add_command, emit_json, load_from_args
+from .command_support import (
+    UsageError,
+    add_command,
+    check_output_dir,
+    emit_json,
+    load_from_args,
+    scenario_inputs,
+)
 
 VARIANTS = ("paper", "classical", "pin_compliant")
 
@@ -33,16 +40,35 @@ def register(subparsers) -> None:
 
 
 def _parse_sweep(text: str):
+    import math
+
+    from .errors import ScenarioError
+    from .schema import Key
+    from .validation import lookup
+
     if "=" not in text:
         raise UsageError(f"--sweep {text!r} is not KEY=V1,V2,...")
     key, values = text.split("=", 1)
+    key = key.strip()
+    try:
+        target = lookup(key, source="--sweep")
+    except ScenarioError as error:
+        raise UsageError(str(error)) from None
+    if not isinstance(target, Key) or target.kind not in ("float", "stiffness", "int"):
+        raise UsageError(f"--sweep {key}: not a numeric key of the scenario")
     try:
         numbers = [float(v) for v in values.split(",") if v.strip()]
     except ValueError:
         raise UsageError(f"--sweep values {values!r} are not numbers") from None
-    if len(numbers) < 2 or any(v <= 0 for v in numbers):
+    if len(numbers) < 2 or any(not (math.isfinite(v) and v > 0) for v in numbers):
         raise UsageError(f"--sweep needs at least two positive values, got {values!r}")
-    return key.strip(), numbers
+    return key, numbers
+
+
+def _check_sweep(scenario, key: str, values) -> None:
+    """Load the scenario at every sweep value (schema ranges, meshing) before computing."""
+    for value in values:
+        scenario.with_overrides(["model.torque_balance=pin_compliant", f"{key}={value!r}"])
 
 
 def _table(results) -> str:
@@ -79,12 +105,15 @@ def compare_command(args) -> int:
         sweep_figure,
     )
 
+    check_output_dir(args.out, scenario_inputs(args))
     variants = [v.strip() for v in args.variants.split(",") if v.strip()]
     unknown = [v for v in variants if v not in VARIANTS]
     if unknown or not variants:
         raise UsageError(f"--variants {args.variants!r}: choose from {', '.join(VARIANTS)}")
-    sweep_spec = _parse_sweep(args.sweep) if args.sweep else None
+    sweep_spec = _parse_sweep(args.sweep) if args.sweep is not None else None
     scenario = load_from_args(args)
+    if sweep_spec:
+        _check_sweep(scenario, *sweep_spec)
     results = compare_variants(scenario, variants, quiet=args.quiet)
     g = scenario.parameters.gearset
     orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)

@@ -180,8 +180,11 @@ def _finite(value):
 
 def diagnose_command(args) -> int:
     """Read, check, analyse, classify; print and optionally write the results."""
+    from .command_support import check_output_dir, scenario_inputs
     from .progress import step
 
+    if args.out is not None:  # checked before any work; '' refused
+        check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
     orders = scenario_orders(scenario)
     recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)

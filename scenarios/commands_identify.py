@@ -185,8 +185,17 @@ def identify_command(args) -> int:
     from planetias.estimation import ConvergenceError, Identifier, MeasuredIAS, RecordingError
     from planetias.model.simulation import SimulationError
 
+    from .command_support import UsageError, check_output_dir, scenario_inputs
     from .progress import Progress, step
 
+    if args.out is not None:  # every option checked before any work; '' refused
+        check_output_dir(args.out, scenario_inputs(args))
+    if args.nuisance is not None and not [n for n in args.nuisance.split(",") if n.strip()]:
+        raise UsageError(f"--nuisance {args.nuisance!r}: give comma-separated unknowns")
+    if args.first_line is not None and args.first_line < 0:
+        raise UsageError(f"--first-line {args.first_line} must be a line index >= 0")
+    if args.max_iterations < 1:
+        raise UsageError(f"--max-iterations {args.max_iterations} must be >= 1")
     scenario = load_from_args(args)
     settings = _settings(args)
     recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)

@@ -5,7 +5,14 @@ from __future__ import annotations
 import sys
 import time
 
-from .command_support import CommandFailed, add_command, add_overrides_option, emit_json
+from .command_support import (
+    CommandFailed,
+    UsageError,
+    add_command,
+    add_overrides_option,
+    check_output_dir,
+    emit_json,
+)
 
 
 def register(subparsers) -> None:
@@ -23,7 +30,8 @@ def register(subparsers) -> None:
     parser.add_argument("--out", metavar="DIR", required=True, help="output folder")
     add_overrides_option(
         parser,
-        help="override a key in all four scenarios, e.g. --set model.torque_balance=classical",
+        help="override a key in all four scenarios, e.g. --set model.torque_balance=classical "
+        "(not condition.*: the four conditions are what the paper compares)",
     )
 
 
@@ -34,9 +42,9 @@ def _cases(overrides, quiet):
     from .paper_report import CONDITIONS, PaperCase
     from .simulation_report import ias_analysis, simulate_scenario
 
+    scenarios = {name: load_scenario(f"paper/{name}", overrides=overrides) for name in CONDITIONS}
     cases = {}
-    for name in CONDITIONS:
-        scenario = load_scenario(f"paper/{name}", overrides=overrides)
+    for name, scenario in scenarios.items():  # all four validated before the first runs
         try:
             run = simulate_scenario(scenario, quiet=quiet)
         except SimulationError as error:
@@ -86,6 +94,19 @@ def _figures(cases, out) -> list[str]:
     return names
 
 
+def _refuse_condition_overrides(overrides) -> None:
+    """``--set condition.*`` would put one condition into all four cases, labelled as four."""
+    for text in overrides:
+        key = text.partition("=")[0].strip()
+        if key == "condition" or key.startswith("condition."):
+            raise UsageError(
+                f"paper --set {text}: the four cases are the paper's four conditions (healthy, "
+                "sun fault, sun eccentricity, both), so a condition cannot be set for all of "
+                "them; change one case with e.g. 'planetias run paper/sun_fault --set "
+                f"{text} --out DIR'"
+            )
+
+
 def paper_command(args) -> int:
     """Run the four conditions and write the report."""
     from planetias.model.orders import characteristic_orders
@@ -94,6 +115,8 @@ def paper_command(args) -> int:
     from .paper_report import markdown_report, pattern_checks
 
     start = time.perf_counter()
+    check_output_dir(args.out)
+    _refuse_condition_overrides(args.overrides)
     cases = _cases(args.overrides, args.quiet)
     g = cases["healthy"].run.scenario.parameters.gearset
     orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)

@@ -24,7 +24,17 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     import numpy as np
 
-from .command_support import CommandFailed, add_command, emit_json, format_mapping, load_from_args
+from .command_support import (
+    CommandFailed,
+    UsageError,
+    add_command,
+    check_output_file,
+    emit_json,
+    format_mapping,
+    load_from_args,
+    positive_int,
+    scenario_inputs,
+)
 
 __all__ = [
     "ProcessedPulses",
@@ -106,7 +116,7 @@ def add_pulse_options(parser) -> None:
     """``--ppr``, ``--repair`` and ``--remove-line-error`` (shared with ``diagnose``)."""
     parser.add_argument(
         "--ppr",
-        type=int,
+        type=positive_int,
         metavar="N",
         help="encoder pulses per revolution (must agree with the file's, if it says)",
     )
@@ -487,17 +497,16 @@ def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
 
-    from .atomic import atomic_write_bytes, atomic_write_text
+    from .atomic import atomic_write_files
     from .progress import step
     from .recording_io import format_of, recording_bytes, simulated_recording
 
-    out = Path(args.out)
+    out = check_output_file(args.out, inputs=scenario_inputs(args))
     fmt = format_of(out)
-    if not out.parent.is_dir():
-        raise ValueError(f"{out}: the folder {out.parent} does not exist")
-    scenario = load_from_args(args)
+    check_output_file(f"{out}.truth.json", inputs=scenario_inputs(args), option="--out")
     if args.seed is not None and args.seed < 0:
-        raise ValueError(f"--seed {args.seed} must be a non-negative integer")
+        raise UsageError(f"--seed {args.seed} must be a non-negative integer")
+    scenario = load_from_args(args)
     seed = scenario.encoder.seed if args.seed is None else args.seed
     ppr = scenario.encoder.ppr
     revolutions = scenario.simulation.carrier_revolutions
@@ -530,14 +539,8 @@ def record_command(args) -> int:
             raise ValueError(f"{scenario.source}: encoder: {error}") from None
         truth = truth_document(scenario, seed, recording, out, revolutions)
         data = recording_bytes(recording, fmt)
-    truth_existed = truth_path.exists()
-    atomic_write_text(truth_path, json.dumps(truth, indent=2, allow_nan=False) + "\n")
-    try:
-        atomic_write_bytes(out, data)
-    except BaseException:
-        if not truth_existed:
-            truth_path.unlink(missing_ok=True)
-        raise
+    truth_text = json.dumps(truth, indent=2, allow_nan=False) + "\n"
+    atomic_write_files({out: data, truth_path: truth_text.encode("utf-8")})
     if args.json:
         emit_json({"written": [str(out), str(truth_path)], "truth": truth})
     elif not args.quiet:
@@ -657,12 +660,10 @@ def ias_command(args) -> int:
     from .atomic import atomic_write_bytes
     from .progress import step
 
-    out = Path(args.out)
+    out = check_output_file(args.out, inputs=[args.recording, args.scenario])
     fmt = {".npz": "npz", ".csv": "csv"}.get(out.suffix.lower())
     if fmt is None:
         raise ValueError(f"{out}: unknown IAS suffix {out.suffix or '(none)'!r}; use .npz or .csv")
-    if not out.parent.is_dir():
-        raise ValueError(f"{out}: the folder {out.parent} does not exist")
     recording, ppr = read_for_command(args.recording, args.ppr)
     protect, scenario = _protect_orders(args, ppr)
     need, why = (3, "") if scenario is None else minimum_pulses(scenario_orders(scenario), ppr)

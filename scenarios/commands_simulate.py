@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import sys
 
-from .command_support import CommandFailed, add_command, emit_json, format_mapping, load_from_args
+from .command_support import (
+    CommandFailed,
+    add_command,
+    check_output_dir,
+    emit_json,
+    format_mapping,
+    load_from_args,
+    scenario_inputs,
+)
 
 
 def register(subparsers) -> None:
@@ -51,6 +59,7 @@ def run_command(args) -> int:
     from .atomic import atomic_output_dir
     from .simulation_report import carrier_ias_figure, ias_arrays, summary
 
+    check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
     result = _simulate(scenario, args.quiet, floquet=not args.no_floquet)
     report = summary(result)

@@ -19,7 +19,15 @@ import argparse
 import importlib
 from typing import Any
 
-from .command_support import CommandFailed, add_command, emit_json, format_mapping, load_from_args
+from .command_support import (
+    CommandFailed,
+    add_command,
+    check_output_dir,
+    emit_json,
+    format_mapping,
+    load_from_args,
+    scenario_inputs,
+)
 
 __all__ = ["register"]
 
@@ -57,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
     from .atomic import atomic_output_dir
     from .progress import step
 
+    if args.out is not None:
+        check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
     mesh_stiffness = _import(MESH_STIFFNESS, "planetias stiffness")
     p = scenario.parameters

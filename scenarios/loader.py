@@ -38,6 +38,7 @@ from planetias.model.parameters import (
 )
 
 from .errors import ScenarioError
+from .feasibility import check_meshing, check_record_memory
 from .overrides import apply_overrides, overridden_keys
 from .schema import to_si
 from .validation import validate_document
@@ -227,7 +228,12 @@ def _shaft(document: Mapping[str, Any], name: str, shear_modulus: float, source:
         raise ScenarioError(f"{path}: {error}", source=source, key=path) from None
 
 
-def _build(document: dict[str, Any], source: str, overrides: tuple[str, ...]) -> Scenario:
+def _build(
+    document: dict[str, Any],
+    source: str,
+    overrides: tuple[str, ...],
+    overridden: frozenset[str] = frozenset(),
+) -> Scenario:
     def si(path: str) -> Any:
         return to_si(path, _get(document, path))
 
@@ -259,6 +265,8 @@ def _build(document: dict[str, Any], source: str, overrides: tuple[str, ...]) ->
         material=material,
         planet_clearance=si("gearset.planet_clearance_mm"),
     )
+    check_meshing(gearset, document, overridden, source)
+    check_record_memory(document, overridden, source)
     shear = si("shafts.shear_modulus_GPa")
     shear = material.shear_modulus if shear is None else shear
     shafts = make(
@@ -391,8 +399,9 @@ def scenario_from_dict(
     """
     overrides = tuple([overrides] if isinstance(overrides, str) else overrides)
     raw = apply_overrides(document, overrides)
-    validated = validate_document(raw, source, overridden_keys(overrides))
-    return _build(validated, source, overrides)
+    overridden = overridden_keys(overrides)
+    validated = validate_document(raw, source, overridden)
+    return _build(validated, source, overrides, overridden)
 
 
 def shipped_scenarios() -> dict[str, Path]:
