@@ -104,7 +104,8 @@ class _Parser(argparse.ArgumentParser):
                 message += f"; did you mean '{close[0]}'?"
         unknown = self._unknown_options()
         if unknown and message.startswith("unrecognized arguments"):
-            message = "; ".join(unknown)
+            hints = [note.partition(" (")[2].rstrip(")") for note in unknown if " (" in note]
+            message += f" ({'; '.join(hints)})" if hints else ""
         elif unknown:
             message = f"{'; '.join(unknown)}; {message}"
         raise UsageError(f"{message} (see '{self.prog} --help')")

@@ -179,10 +179,15 @@ def check_meshing(
         except GearGeometryError as error:
             angle = gear.base_half_tooth_angle
             keys = _keys_text(document, _TOOTH_KEYS[member], overridden, derived)
+            shape = (
+                "flanks, extended inwards to the base circle, cross before it"
+                if gear.internal
+                else "teeth come to a point above the base circle"
+            )
             raise ScenarioError(
-                f"gearset: the {member}'s teeth have no thickness at the base circle: their "
-                f"half angle there is {math.degrees(angle):.4g} deg (must be > 0; {error}); "
-                f"decided by {keys}",
+                f"gearset: the {member}'s {shape}: their half angle at the base circle is "
+                f"{math.degrees(angle):.4g} deg, {abs(math.degrees(angle)):.4g} deg short of "
+                f"the positive angle the tooth section of Eqs. 9-11 needs; decided by {keys}",
                 source=source,
                 key=f"gearset.teeth.{member}",
             ) from None

@@ -150,18 +150,29 @@ def test_record_interrupted_leaves_nothing(capsys, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_record_failing_write_removes_the_truth(capsys, tmp_path, monkeypatch):
+@pytest.mark.parametrize("failing_write", [1, 2])
+def test_record_failing_write_keeps_the_old_pair(capsys, tmp_path, monkeypatch, failing_write):
+    """A disk that fills while the recording (1) or its truth (2) is written leaves the
+    previous recording and truth as they were, and no temporary."""
     from planetias.scenarios import atomic
 
     _fake_simulation(monkeypatch)
+    (tmp_path / "r.npz").write_bytes(b"old recording")
+    (tmp_path / "r.npz.truth.json").write_text("old truth")
+    real_fsync, calls = atomic.os.fsync, []
 
-    def full_disk(path, data):
-        raise OSError(28, "No space left on device")
+    def full_disk(fd):
+        calls.append(fd)
+        if len(calls) == failing_write:
+            raise OSError(28, "No space left on device")
+        real_fsync(fd)
 
-    monkeypatch.setattr(atomic, "atomic_write_bytes", full_disk)
+    monkeypatch.setattr(atomic.os, "fsync", full_disk)
     code, _, err = run(capsys, "record", "paper/healthy", "--out", tmp_path / "r.npz")
     assert code == 1 and "No space left on device" in one_line_error(err)
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.npz", "r.npz.truth.json"]
+    assert (tmp_path / "r.npz").read_bytes() == b"old recording"
+    assert (tmp_path / "r.npz.truth.json").read_text() == "old truth"
 
 
 def test_record_refuses_artefacts_that_break_the_pulse_order(capsys, tmp_path, monkeypatch):

@@ -9,6 +9,7 @@ import re
 import pytest
 
 from planetias.scenarios.cli import main
+from planetias.scenarios.errors import ScenarioError
 from planetias.scenarios.loader import (
     SCENARIO_DIR,
     load_scenario,
@@ -155,10 +156,24 @@ def test_set_of_tooth_counts_keeps_derived_quantities_derived(zs, zp, zr, n, cap
 
 def test_a_non_standard_ring_derives_its_shift():
     # 81 teeth: (21 + 81)/3 = 34, and the pair needs a positive ring shift at 39 mm
-    s = load_scenario("paper/healthy", overrides=["gearset.teeth.ring=81"])
-    assert s.gearset.ring_profile_shift > 0.0
-    assert math.degrees(s.gearset.ring_planet_operating_pressure_angle) > 20.0
-    assert s.gearset.center_distance == pytest.approx(39e-3, abs=1e-15)
+    from planetias.model.geometry import PlanetaryGearSet
+
+    g = PlanetaryGearSet(
+        planets=3,
+        sun_teeth=21,
+        planet_teeth=31,
+        ring_teeth=81,
+        module=1.5e-3,
+        pressure_angle=math.radians(20.0),
+        face_width=20e-3,
+        masses=(2.12, 0.32, 0.58, 4.79),
+    )
+    assert g.ring_profile_shift > 0.0
+    assert math.degrees(g.ring_planet_operating_pressure_angle) > 20.0
+    assert g.center_distance == pytest.approx(39e-3, abs=1e-15)
+    # ... but with a shift of 1.13 the ring's tip cuts into the planet: the scenario says so
+    with pytest.raises(ScenarioError, match=r"ring-planet pair cannot mesh.*ring = 81 \(from"):
+        load_scenario("paper/healthy", overrides=["gearset.teeth.ring=81"])
 
 
 def test_scenario_command_reports_the_derived_quantities(capsys):
