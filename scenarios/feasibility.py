@@ -176,7 +176,7 @@ def check_meshing(
         gear = getattr(gearset, member)
         try:
             ToothSection.from_gear(gear)
-        except GearGeometryError as error:
+        except GearGeometryError:
             angle = gear.base_half_tooth_angle
             keys = _keys_text(document, _TOOTH_KEYS[member], overridden, derived)
             shape = (
