@@ -155,9 +155,11 @@ def _say(message: str) -> None:
 
 
 class _Signals:
-    """The last SIGINT/SIGTERM received while a command runs (0: none)."""
+    """The last SIGINT/SIGTERM received while a command runs (0: none), and whether the
+    interrupt was reported."""
 
     received = 0
+    reported = False
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -175,7 +177,9 @@ def _interrupted_code() -> int | None:
     signum = _Signals.received
     if not signum:
         return None
-    print(f"{PROG}: interrupted", file=sys.stderr)
+    if not _Signals.reported:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        _Signals.reported = True
     return EXIT_INTERRUPTED if signum == signal.SIGINT else 128 + signum
 
 
@@ -255,7 +259,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     previous = {}
-    _Signals.received = 0
+    _Signals.received, _Signals.reported = 0, False
     for signum, handler in ((signal.SIGTERM, _terminate), (signal.SIGINT, _interrupt)):
         try:
             previous[signum] = signal.signal(signum, handler)
@@ -264,16 +268,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _run(argv)
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
+        if not _Signals.reported:
+            print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except SystemExit as exit_:  # --help, --version, SIGTERM
-        if _Signals.received and _Signals.received != signal.SIGINT:
+        if _Signals.received and not _Signals.reported:
             print(f"{PROG}: interrupted", file=sys.stderr)
         return exit_.code if isinstance(exit_.code, int) else (0 if exit_.code is None else 1)
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
-        _Signals.received = 0
+        _Signals.received, _Signals.reported = 0, False
 
 
 if __name__ == "__main__":

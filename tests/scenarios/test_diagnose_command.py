@@ -100,7 +100,7 @@ def test_out_writes_the_summary_and_the_figures(capsys, recordings, diagnoses, t
     assert code == 0, err
     assert stdout.startswith("verdict: eccentricity\n")
     assert "TSA indicators: FM0" in stdout
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.iterdir() if p.name != ".planetias-manifest.json")
     assert names == ["envelope_spectrum.png", "ias_waveform.png", "order_spectrum.png",
                      "reconstruction.png", "summary.json"]  # fmt: skip
     for name in names[:-1]:
