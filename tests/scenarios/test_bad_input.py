@@ -206,7 +206,8 @@ OPTION_CASES = {
     "record over its scenario": (
         ["record", str(HEALTHY), "--out", str(HEALTHY)], ["never writes over its own input"]),
     "run --outt": (
-        ["run", "paper/healthy", "--outt", "x"], ["unknown option '--outt' (did you mean '--out'?)"]),
+        ["run", "paper/healthy", "--outt", "x"],
+        ["unknown option '--outt' (did you mean '--out'?)"]),
     "an abbreviated option": (
         ["run", "paper/healthy", "--ou", "x"], ["unknown option '--ou'"]),
     "a misspelt flag": (
@@ -254,7 +255,7 @@ def test_bad_option_is_refused_before_any_work(case, tmp_path, capsys, no_comput
     file.write_text("not a folder")
     before = rec.read_bytes()
     values = {"rec": str(rec), "file": str(file), "tmp": str(tmp_path)}
-    code, out, err = run(capsys, *[a.format(**values) for a in argv])
+    code, _, err = run(capsys, *[a.format(**values) for a in argv])
     assert_refused(code, err, 2, *fragments)
     assert rec.read_bytes() == before
     assert not (tmp_path / "c").exists() and not (tmp_path / "p").exists()

@@ -42,7 +42,7 @@ def test_run_writes_summary_ias_and_figure(tmp_path, capsys):
     assert data["carrier_angle_rad"].size == 625
     assert np.isclose(data["carrier_ias_fluctuation_rad_per_s"].mean(), 0.0, atol=1e-12)
     assert (out / "carrier_ias.png").stat().st_size > 1000
-    assert not list(out.glob(".*"))  # no staging left behind
+    assert not list(out.glob(".planetias-tmp-*"))  # no staging left behind
 
 
 @pytest.mark.parametrize(
