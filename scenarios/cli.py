@@ -151,6 +151,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, list[str]]:
 
 def _say(message: str) -> None:
     text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    # echoed input may hold control characters (a terminal escape): show them escaped
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
     print(f"{PROG}: error: {text}", file=sys.stderr)
 
 
