@@ -241,6 +241,7 @@ def process_pulses(
         why = f" ({min_pulses_reason})" if min_pulses_reason else ""
         raise ValueError(f"{source}: holds {n} pulses, fewer than the {need} needed{why}")
     values, clock = recording.counter_values
+    _check_span(recording)
     report = check_pulse_train(values, ppr, clock_hz=clock, repair=repair)
     if not ppr_testable(n, ppr):
         # check_pulse_train returns its best lag even when ppr lies beyond the lags it searches
@@ -282,6 +283,40 @@ def process_pulses(
     else:
         ias = ias_from_pulse_times(train, ppr, clock_hz=clock)
     return ProcessedPulses(recording, ppr, report, ias, line_error, tuple(warnings))
+
+
+#: Most pulse intervals a record may span per pulse it holds (a time of 1e300 s in a
+#: recording of seconds would make the pulse-train check allocate an array of its span).
+_SPAN_PER_PULSE = 100
+
+
+def _check_span(recording) -> None:
+    """Refuse a recording whose times span far more intervals than it has pulses.
+
+    Raises
+    ------
+    ValueError
+        Naming the first and last time and the span, in median pulse intervals.
+    """
+    import numpy as np
+
+    values, clock = recording.counter_values
+    times = np.asarray(values, dtype=np.float64) / (clock or 1.0)
+    times = times[np.isfinite(times)]
+    if times.size < 3:
+        return  # the pulse-train check reports it
+    steps = np.diff(times)
+    steps = steps[steps > 0]
+    if not steps.size:
+        return
+    span = (times.max() - times.min()) / float(np.median(steps))
+    limit = _SPAN_PER_PULSE * times.size + 10**6
+    if not span <= limit:
+        raise ValueError(
+            f"{recording.source}: the pulse times run from {times.min():.6g} s to "
+            f"{times.max():.6g} s, {span:.3g} median pulse intervals for {times.size} pulses "
+            f"(at most {limit:.3g} are checked): a time is wrong; cut the recording there"
+        )
 
 
 def ppr_testable(n_pulses: int, ppr: int) -> bool:

@@ -413,3 +413,16 @@ def test_files_written_as_a_unit_replace_nothing_until_all_are_written(tmp_path,
     assert moved == [first, second]  # the recording before the truth that describes it
     assert first.read_bytes() == b"new data" and second.read_bytes() == b"new truth"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.npz", "r.npz.truth.json"]
+
+
+@pytest.mark.parametrize("last", [1e300, 1e6])
+@pytest.mark.parametrize("command", ["ias", "diagnose"])
+def test_a_recording_with_an_absurd_time_is_refused(command, last, tmp_path, capsys):
+    """The pulse-train check would allocate an array of the record's span (numpy's 'Maximum
+    allowed size exceeded' at 1e300 s; 3.5 s and 330 MB at 1e6 s): refused first."""
+    rec = tmp_path / "rec.npz"
+    times = np.append((1 + np.arange(5000)) * (2 * np.pi / 2500) / 18.85, last)
+    write_recording(rec, Recording(times, ppr=2500))
+    extra = ["--out", tmp_path / "i.npz"] if command == "ias" else ["--scenario", "paper/healthy"]
+    code, _, err = run(capsys, command, rec, *extra)
+    assert_refused(code, err, 2, "median pulse intervals for 5001 pulses", "a time is wrong")
