@@ -21,6 +21,7 @@ import pytest
 
 from planetias.scenarios import atomic, cli
 from planetias.scenarios.atomic import atomic_output_dir, atomic_write_files
+from planetias.scenarios.command_support import CommandFailed
 from planetias.scenarios.feasibility import check_record_memory
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recording_io import Recording, write_recording
@@ -272,8 +273,14 @@ def test_the_same_out_mistake_has_the_same_code_in_run_and_record(tmp_path, caps
 
 
 # -- 1: interrupts ----------------------------------------------------------------------------
-def test_an_error_after_ctrl_c_is_an_interrupt(monkeypatch, capsys, tmp_path):
-    """CasADi turns a SIGINT inside SUNDIALS into a RuntimeError ('solver failed')."""
+@pytest.mark.parametrize(
+    "error",
+    [RuntimeError("CVODES failed: loosen the tolerances"), CommandFailed("solver failed"),
+     ValueError("not a number")],
+)  # fmt: skip
+def test_an_error_after_ctrl_c_is_an_interrupt(error, monkeypatch, capsys, tmp_path):
+    """CasADi turns a SIGINT inside SUNDIALS into a RuntimeError ('solver failed'), which the
+    simulation may wrap again: whatever follows a Ctrl-C is reported as the interrupt."""
     from planetias.scenarios import commands_simulate
 
     def solver(scenario, quiet, floquet=True):
@@ -283,13 +290,31 @@ def test_an_error_after_ctrl_c_is_an_interrupt(monkeypatch, capsys, tmp_path):
                 os.kill(os.getpid(), signal.SIGINT)  # delivered to main's handler
                 time.sleep(1)
             except KeyboardInterrupt:
-                raise RuntimeError("CVODES failed: loosen the tolerances") from None
+                raise error from None
 
     monkeypatch.setattr(commands_simulate, "_simulate", solver)
     code, _, err = run(capsys, "run", "paper/healthy", "--out", tmp_path / "run")
     assert code == 130 and err == "planetias: interrupted\n"
     assert not (tmp_path / "out").exists() and not (tmp_path / "run").exists()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
+def test_sigterm_exits_143_and_cleans_up(tmp_path):
+    script = (
+        "import os, signal, sys, time\n"
+        "from planetias.scenarios import cli, commands_simulate\n"
+        "def simulate(scenario, quiet, floquet=True):\n"
+        "    os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    time.sleep(5)\n"
+        "commands_simulate._simulate = simulate\n"
+        "sys.exit(cli.main(['run', 'paper/healthy', '--out', sys.argv[1]]))\n"
+    )
+    out = tmp_path / "run"
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(out)], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 143 and done.stderr == "planetias: interrupted\n", done.stderr
+    assert not out.exists()
 
 
 @pytest.mark.slow
