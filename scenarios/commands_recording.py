@@ -518,11 +518,17 @@ def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
 
     ppr = scenario.encoder.ppr
     revolutions = scenario.simulation.carrier_revolutions
-    padded = scenario.with_overrides(
-        [
-            f"simulation.carrier_revolutions={revolutions + _END_LINES / ppr!r}",
-            f"encoder.ppr={ppr * _OVERSAMPLE}",
-        ]
+    # Not through the loader: the schema's and the memory estimate's limits apply to the
+    # scenario as given, and the estimate already counts these 4 samples a line
+    # (feasibility.RECORD_OVERSAMPLE).
+    padded = dataclasses.replace(
+        scenario,
+        simulation=dataclasses.replace(
+            scenario.simulation,
+            carrier_revolutions=revolutions + _END_LINES / ppr,
+            samples_per_revolution=ppr * _OVERSAMPLE,
+        ),
+        encoder=dataclasses.replace(scenario.encoder, ppr=ppr * _OVERSAMPLE),
     )
     run = simulate_scenario(padded, quiet=quiet, floquet=False)
     return run.solution.carrier_pulse_times()[_OVERSAMPLE - 1 :: _OVERSAMPLE][1:-1]

@@ -435,7 +435,7 @@ _TABLE: tuple[Key | Section, ...] = (
     Key("simulation.jit", "bool", default=False, doc="JIT-compile the right-hand side"),
     # -- encoder (Section 6) -----------------------------------------------------------------
     Section("encoder", doc="the carrier encoder and its artefacts"),
-    _integer("encoder.ppr", ge=16, le=10_000_000, required=True, doc="pulses per revolution"),
+    _integer("encoder.ppr", ge=16, le=1_000_000, required=True, doc="pulses per revolution"),
     _number(
         "encoder.counter_clock_MHz",
         "MHz",

@@ -93,7 +93,7 @@ SCENARIO_CASES = {
     ),
     "1e9 PPR": (
         "encoder.ppr=1e9",
-        ["encoder.ppr = 1000000000.0 (from --set): must be an integer in [16, 1e+07]"],
+        ["encoder.ppr = 1000000000.0 (from --set): must be an integer in [16, 1e+06]"],
     ),
     "1e22 teeth": (
         "gearset.teeth.ring=1e22",
@@ -451,3 +451,9 @@ def test_a_recording_with_an_absurd_time_is_refused(command, last, tmp_path, cap
     extra = ["--out", tmp_path / "i.npz"] if command == "ias" else ["--scenario", "paper/healthy"]
     code, _, err = run(capsys, command, rec, *extra)
     assert_refused(code, err, 2, "median pulse intervals for 5001 pulses", "a time is wrong")
+
+
+def test_the_memory_estimate_counts_the_samples_record_simulates():
+    from planetias.scenarios import commands_recording, feasibility
+
+    assert feasibility.RECORD_OVERSAMPLE == commands_recording._OVERSAMPLE
