@@ -168,17 +168,17 @@ overrides = st.one_of(
 )
 
 # -- the property ---------------------------------------------------------------------------------
-SLOWEST: dict[str, tuple[float, str]] = {}
+SLOWEST: dict[str, tuple[float, float, str]] = {}  # label: (CPU s, wall s, example)
 
 
 def _check(argv: list[str], label: str, shown: str) -> None:
     out, err = io.StringIO(), io.StringIO()
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         code = cli.main(argv)
-    elapsed = time.perf_counter() - start
-    if elapsed > SLOWEST.get(label, (0.0, ""))[0]:
-        SLOWEST[label] = (elapsed, f"exit {code}: {shown[:120]!r}")
+    cpu, wall = time.process_time() - start_cpu, time.perf_counter() - start
+    if cpu > SLOWEST.get(label, (0.0, 0.0, ""))[0]:  # CPU time: the machine may be shared
+        SLOWEST[label] = (cpu, wall, f"exit {code}: {shown[:120]!r}")
     text = err.getvalue()
     assert code in (0, 2), (code, text, shown)
     assert "Traceback" not in text and "internal error" not in text, text
@@ -229,6 +229,11 @@ def test_many_generated_overrides(texts):
     _override_property(texts)
 
 
+def setup_module(module) -> None:
+    cli.main(["keys"])  # import the command modules once, outside the timings
+
+
 def teardown_module(module) -> None:
-    for label, (seconds, example) in SLOWEST.items():
-        print(f"\nslowest generated {label}: {seconds * 1e3:.1f} ms ({example})")
+    for label, (cpu, wall, example) in SLOWEST.items():
+        print(f"\nslowest generated {label}: {cpu * 1e3:.1f} ms CPU, {wall * 1e3:.1f} ms wall "
+              f"({example})")  # fmt: skip
