@@ -466,7 +466,7 @@ _TABLE: tuple[Key | Section, ...] = (
         doc="white noise added to the IAS",
     ),
     _integer(
-        "encoder.seed", ge=0, le=2**63 - 1, default=0, doc="seed of the artefacts' random numbers"
+        "encoder.seed", ge=0, le=2**32 - 1, default=0, doc="seed of the artefacts' random numbers"
     ),
 )
 
@@ -497,8 +497,13 @@ def children(path: str) -> list[str]:
 
 
 def _range_text(key: Key) -> str:
-    lower = f"{key.gt:g}" if key.gt is not None else f"{key.ge:g}" if key.ge is not None else None
-    upper = f"{key.lt:g}" if key.lt is not None else f"{key.le:g}" if key.le is not None else None
+    def show(bound: float | None) -> str | None:
+        if bound is None:
+            return None
+        return f"{bound:d}" if key.kind == "int" else f"{bound:g}"  # counts exactly
+
+    lower = show(key.gt if key.gt is not None else key.ge)
+    upper = show(key.lt if key.lt is not None else key.le)
     if lower is not None and upper is not None:
         return (
             f"in {'(' if key.gt is not None else '['}{lower}, {upper}"

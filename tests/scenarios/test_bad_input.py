@@ -93,7 +93,7 @@ SCENARIO_CASES = {
     ),
     "1e9 PPR": (
         "encoder.ppr=1e9",
-        ["encoder.ppr = 1000000000.0 (from --set): must be an integer in [16, 1e+06]"],
+        ["encoder.ppr = 1000000000.0 (from --set): must be an integer in [16, 1000000]"],
     ),
     "1e22 teeth": (
         "gearset.teeth.ring=1e22",

@@ -230,7 +230,8 @@ def test_many_generated_overrides(texts):
 
 
 def setup_module(module) -> None:
-    cli.main(["keys"])  # import the command modules once, outside the timings
+    with contextlib.redirect_stdout(io.StringIO()):
+        cli.main(["keys"])  # import the command modules once, outside the timings
 
 
 def teardown_module(module) -> None:
