@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import gc
 import io
 import os
 import tempfile
@@ -168,17 +169,28 @@ overrides = st.one_of(
 )
 
 # -- the property ---------------------------------------------------------------------------------
-SLOWEST: dict[str, tuple[float, float, str]] = {}  # label: (CPU s, wall s, example)
+SLOWEST: dict[str, tuple[float, float, float, str]] = {}  # label: (CPU, GC, wall [s], example)
+_GC = {"seconds": 0.0, "start": 0.0}
+
+
+def _gc_clock(phase: str, info: dict) -> None:
+    """Time spent in the garbage collector (a full collection over everything Hypothesis has
+    built can pause any example for a second)."""
+    if phase == "start":
+        _GC["start"] = time.process_time()
+    else:
+        _GC["seconds"] += time.process_time() - _GC["start"]
 
 
 def _check(argv: list[str], label: str, shown: str) -> None:
     out, err = io.StringIO(), io.StringIO()
-    start, start_cpu = time.perf_counter(), time.process_time()
+    start, start_cpu, start_gc = time.perf_counter(), time.process_time(), _GC["seconds"]
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         code = cli.main(argv)
     cpu, wall = time.process_time() - start_cpu, time.perf_counter() - start
-    if cpu > SLOWEST.get(label, (0.0, 0.0, ""))[0]:  # CPU time: the machine may be shared
-        SLOWEST[label] = (cpu, wall, f"exit {code}: {shown[:120]!r}")
+    in_gc = _GC["seconds"] - start_gc
+    if cpu - in_gc > SLOWEST.get(label, (0.0, 0.0, 0.0, ""))[0]:  # CPU: the machine is shared
+        SLOWEST[label] = (cpu - in_gc, in_gc, wall, f"exit {code}: {shown[:120]!r}")
     text = err.getvalue()
     assert code in (0, 2), (code, text, shown)
     assert "Traceback" not in text and "internal error" not in text, text
@@ -232,9 +244,13 @@ def test_many_generated_overrides(texts):
 def setup_module(module) -> None:
     with contextlib.redirect_stdout(io.StringIO()):
         cli.main(["keys"])  # import the command modules once, outside the timings
+    gc.callbacks.append(_gc_clock)
 
 
 def teardown_module(module) -> None:
-    for label, (cpu, wall, example) in SLOWEST.items():
-        print(f"\nslowest generated {label}: {cpu * 1e3:.1f} ms CPU, {wall * 1e3:.1f} ms wall "
-              f"({example})")  # fmt: skip
+    gc.callbacks.remove(_gc_clock)
+    for label, (cpu, in_gc, wall, example) in SLOWEST.items():
+        print(
+            f"\nslowest generated {label}: {cpu * 1e3:.1f} ms CPU outside the garbage "
+            f"collector (+{in_gc * 1e3:.1f} ms in it), {wall * 1e3:.1f} ms wall ({example})"
+        )
