@@ -103,12 +103,14 @@ class _Parser(argparse.ArgumentParser):
             if close:
                 message += f"; did you mean '{close[0]}'?"
         unknown = self._unknown_options()
+        command = self._command_parser() if self._subparsers is not None else None
+        prog = command.prog if unknown and command is not None else self.prog
         if unknown and message.startswith("unrecognized arguments"):
             hints = [note.partition(" (")[2].rstrip(")") for note in unknown if " (" in note]
             message += f" ({'; '.join(hints)})" if hints else ""
         elif unknown:
             message = f"{'; '.join(unknown)}; {message}"
-        raise UsageError(f"{message} (see '{self.prog} --help')")
+        raise UsageError(f"{message} (see '{prog} --help')")
 
 
 def command_modules() -> list[str]:
