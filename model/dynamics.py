@@ -21,7 +21,17 @@ The symbolic parameters, in this order (see :data:`PARAMETER_NAMES`):
 ``input_speed``        commanded sun speed                                      [rad/s]
 ``load_torque``        load torque on the carrier                               [N m]
 ``mesh_damping_ratio`` xi_m of Eq. 7                                            [-]
+``mesh_stiffness_factor`` factor on every mesh stiffness (1: the scenario's)    [-]
 =====================  ======================================================  =========
+
+``mesh_stiffness_factor`` is what identification uses to absorb what the scenario gets a
+little wrong about the meshes as a whole: the potential-energy stiffness of Eqs. 8-13 is
+proportional to the face width and to Young's modulus, and a body or housing compliance in
+series lowers it by a factor too. The mesh damping of Eq. 7 is computed at the scenario's
+mean stiffness (its ratio is a parameter of its own), and the shaft ends' static positions
+(:meth:`PlanetaryModel._load_vector`) at the scenario's stiffness: at a factor f the
+shafts' static torques are off by about (1 - 1/f) times the shaft-to-mesh stiffness ratio
+of the load (0.2 % of it for Table 1 at f = 1.15), which the load unknown absorbs.
 """
 
 from __future__ import annotations
@@ -37,7 +47,7 @@ from .excitation import MeshExcitation, build_excitation
 from .parameters import PlanetaryModelParameters
 from .torque_balance import TorqueBalance, assemble_torque_balance
 
-__all__ = ["PARAMETER_NAMES", "PlanetaryModel", "StaticState"]
+__all__ = ["PARAMETER_INDEX", "PARAMETER_NAMES", "PlanetaryModel", "StaticState"]
 
 PARAMETER_NAMES = (
     "stiffness_loss",
@@ -47,7 +57,11 @@ PARAMETER_NAMES = (
     "input_speed",
     "load_torque",
     "mesh_damping_ratio",
+    "mesh_stiffness_factor",
 )
+
+PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+"""Position of each named parameter in the parameter vector."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +140,7 @@ class PlanetaryModel:
             a, b = size * math.cos(e.phase), size * math.sin(e.phase)
         op = self.params.operating
         return np.array(
-            [loss, a, b, tooth, op.input_speed, op.load_torque, self.params.damping.mesh]
+            [loss, a, b, tooth, op.input_speed, op.load_torque, self.params.damping.mesh, 1.0]
         )
 
     def parameter_vector(self, **values: float) -> np.ndarray:
@@ -161,8 +175,21 @@ class PlanetaryModel:
 
     # -- statics ---------------------------------------------------------------------------
     def stiffness_matrix(self, sun_k, ring_k) -> np.ndarray:
-        """``K`` for numeric mesh stiffnesses [row units per coordinate unit]."""
-        return self.balance.stiffness + self.balance.mesh_stiffness_matrix(sun_k, ring_k)
+        """``K`` for numeric mesh stiffnesses [row units per coordinate unit].
+
+        With the rotating frame's terms (translational-torsional, ``gyroscopic``) it
+        includes the centripetal softening at the nominal carrier speed.
+        """
+        k = self.balance.stiffness + self.balance.mesh_stiffness_matrix(sun_k, ring_k)
+        if self.balance.centripetal_stiffness is not None:
+            k = k + self.carrier_speed**2 * self.balance.centripetal_stiffness
+        return k
+
+    def centrifugal_force(self) -> np.ndarray:
+        """Constant load of the rotating frame at the nominal carrier speed [row units]."""
+        if self.balance.centrifugal_load is None:
+            return np.zeros(self.balance.size)
+        return self.carrier_speed**2 * self.balance.centrifugal_load
 
     def mean_stiffness_matrix(self) -> np.ndarray:
         """``K`` at the mean mesh stiffnesses."""
@@ -176,7 +203,7 @@ class PlanetaryModel:
         torque = self.params.operating.load_torque if load_torque is None else load_torque
         k = self.mean_stiffness_matrix()
         try:
-            q = np.linalg.solve(k, torque * self.load_per_torque)
+            q = np.linalg.solve(k, torque * self.load_per_torque + self.centrifugal_force())
         except np.linalg.LinAlgError:
             raise ValueError(
                 f"the {self.balance.name} model has no static equilibrium at the mean stiffness "
@@ -196,6 +223,8 @@ class PlanetaryModel:
     def _shaft_matrix(self) -> np.ndarray:
         """The sun and carrier shaft springs alone (the diagonal entries they add)."""
         b = self.balance
+        if b.shaft_stiffness is not None:
+            return b.shaft_stiffness
         k = np.zeros_like(b.stiffness)
         for dof in ("sun", "carrier"):
             i = b.index(dof)
@@ -240,10 +269,11 @@ class PlanetaryModel:
         if b.name == "paper":  # force rows: a row times its radius is a torque
             g = self.params.gearset
             radius = {"sun": g.sun.base_radius, "carrier": g.center_distance}
+        shafts = self._shaft_matrix()
         spring = {}
         for dof in ("sun", "carrier"):
             i = b.index(dof)
-            spring[dof] = radius[dof] * (prestress[i] - b.stiffness[i, i] * q[:, i])
+            spring[dof] = radius[dof] * (prestress[i] - shafts[i, i] * q[:, i])
         # the paper's Eq. 4 puts T_out on the side of its spring: same sign as the load
         out_sign = 1.0 if b.name == "paper" else -1.0
         out = {
@@ -269,32 +299,13 @@ class PlanetaryModel:
 
     # -- symbolic model --------------------------------------------------------------------
     def _build(self) -> None:
-        b = self.balance
-        n = b.size
+        n = self.balance.size
         phi = ca.SX.sym("phi")
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", len(PARAMETER_NAMES))
-        loss, ecc_a, ecc_b, tooth, speed, torque, xi_m = (p[i] for i in range(p.shape[0]))
-        omega_c = speed / self.ratio
-        q_ref = ca.DM(self.q_ref)
-        q = q_ref * x[:n]
-        qdot = self.omega_ref * q_ref * x[n:]  # dq/dt
+        loss, ecc_a, ecc_b, tooth = (p[i] for i in range(4))
         sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
-        force = torque * ca.DM(self.load_per_torque)
-        force = force - ca.mtimes(ca.DM(b.stiffness), q) - ca.mtimes(ca.DM(b.damping), qdot)
-        sun_f, ring_f = [], []
-        for i in range(b.sun_deflection.shape[0]):
-            gs, gr = ca.DM(b.sun_deflection[i]), ca.DM(b.ring_deflection[i])
-            fs = sun_k[i] * ca.dot(gs, q) + xi_m * b.sun_planet_damping * ca.dot(gs, qdot)
-            fr = ring_k[i] * ca.dot(gr, q) + xi_m * b.ring_planet_damping * ca.dot(gr, qdot)
-            force = force - ca.DM(b.sun_force[i]) * fs - ca.DM(b.ring_force[i]) * fr
-            sun_f.append(fs)
-            ring_f.append(-fr if b.name == "paper" else fr)
-        qddot = ca.mtimes(ca.DM(self._inverse_mass), force)
-        # d/dphi = (1/Omega_c) d/dt on both halves of the scaled state
-        dx = ca.vertcat(
-            (self.omega_ref / omega_c) * x[n:], qddot / (omega_c * self.omega_ref * q_ref)
-        )
+        dx, sun_f, ring_f = self._equations(phi, x, p, sun_k, ring_k)
         self.symbols = {"phi": phi, "x": x, "p": p}
         self.rhs_expression = dx
         self.rhs = ca.Function("rhs", [phi, x, p], [dx], ["phi", "x", "p"], ["dx"])
@@ -305,6 +316,8 @@ class PlanetaryModel:
             ["phi", "x", "p"],
             ["sun_planet", "ring_planet"],
         )
+        # the excitation's stiffness, before mesh_stiffness_factor (which _equations applies;
+        # the monodromy's state-matrix slopes are per unit of these)
         self.mesh_stiffness = ca.Function(
             "mesh_stiffness",
             [phi, p],
@@ -312,6 +325,87 @@ class PlanetaryModel:
             ["phi", "p"],
             ["sun_planet", "ring_planet"],
         )
+
+    def _equations(self, phi, x, p, sun_k, ring_k):
+        """Scaled right-hand side and mesh forces for given mesh-stiffness expressions."""
+        b = self.balance
+        n = b.size
+        ecc_a, ecc_b = p[PARAMETER_INDEX["eccentricity_a"]], p[PARAMETER_INDEX["eccentricity_b"]]
+        speed, torque = p[PARAMETER_INDEX["input_speed"]], p[PARAMETER_INDEX["load_torque"]]
+        xi_m = p[PARAMETER_INDEX["mesh_damping_ratio"]]
+        factor = p[PARAMETER_INDEX["mesh_stiffness_factor"]]
+        sun_k = [factor * k for k in sun_k]
+        ring_k = [factor * k for k in ring_k]
+        omega_c = speed / self.ratio
+        q_ref = ca.DM(self.q_ref)
+        q = q_ref * x[:n]
+        qdot = self.omega_ref * q_ref * x[n:]  # dq/dt
+        force = torque * ca.DM(self.load_per_torque)
+        force = force - ca.mtimes(ca.DM(b.stiffness), q) - ca.mtimes(ca.DM(b.damping), qdot)
+        if b.gyroscopic is not None:  # the rotating carrier frame (translational model)
+            force = force - omega_c * ca.mtimes(ca.DM(b.gyroscopic), qdot)
+            force = force - omega_c**2 * ca.mtimes(ca.DM(b.centripetal_stiffness), q)
+            force = force + omega_c**2 * ca.DM(b.centrifugal_load)
+        error, error_rate = self._sun_transmission_error(phi, ecc_a, ecc_b, omega_c)
+        sun_f, ring_f = [], []
+        for i in range(b.sun_deflection.shape[0]):
+            gs, gr = ca.DM(b.sun_deflection[i]), ca.DM(b.ring_deflection[i])
+            fs = sun_k[i] * (ca.dot(gs, q) + error[i]) + xi_m * b.sun_planet_damping * (
+                ca.dot(gs, qdot) + error_rate[i]
+            )
+            fr = ring_k[i] * ca.dot(gr, q) + xi_m * b.ring_planet_damping * ca.dot(gr, qdot)
+            force = force - ca.DM(b.sun_force[i]) * fs - ca.DM(b.ring_force[i]) * fr
+            sun_f.append(fs)
+            ring_f.append(-fr if b.name == "paper" else fr)
+        qddot = ca.mtimes(ca.DM(self._inverse_mass), force)
+        # d/dphi = (1/Omega_c) d/dt on both halves of the scaled state
+        dx = ca.vertcat(
+            (self.omega_ref / omega_c) * x[n:], qddot / (omega_c * self.omega_ref * q_ref)
+        )
+        return dx, sun_f, ring_f
+
+    @cached_property
+    def state_matrix_parts(self) -> ca.Function:
+        """``(p) -> (A_0, B)``: the scaled state matrix is ``A_0 + sum_j k_j(phi) B_j``.
+
+        The equations are linear in the state and, at fixed parameters, their state matrix
+        ``A = d(dx/dphi)/dx`` is affine in the 2N mesh stiffnesses ``k = (sun..., ring...)``
+        [N/m] and depends on the angle through them alone (a transmission error enters the
+        forcing only). ``A_0`` (2n, 2n) and ``B`` (2n, 2n * 2N, entry ``[r, 2N c + j]`` the
+        slope of ``A[r, c]`` in ``k_j``) are exact coefficients, from the same equations as
+        :attr:`rhs` with the stiffnesses as symbols. Used by :mod:`planetias.model.monodromy`.
+        """
+        s = self.symbols
+        n_p = self.balance.sun_deflection.shape[0]
+        k = ca.SX.sym("k", 2 * n_p)
+        dx, _, _ = self._equations(s["phi"], s["x"], s["p"], list(k[:n_p].nz), list(k[n_p:].nz))
+        a = ca.jacobian(dx, s["x"])
+        a0 = ca.substitute(a, k, ca.DM.zeros(2 * n_p))
+        slopes = ca.horzcat(*[ca.jacobian(a[:, j], k) for j in range(a.shape[1])])
+        return ca.Function("state_matrix_parts", [s["p"]], [a0, slopes], ["p"], ["A0", "B"])
+
+    def _sun_transmission_error(self, phi, ecc_a, ecc_b, omega_c):
+        """A geometric sun eccentricity on each sun mesh's line of action [m], [m/s].
+
+        Only where the balance gives the lines' directions (the translational-torsional
+        model) and the eccentricity is geometric (``(a, b) = e (cos, sin)(phase)`` [m]):
+        ``e sin(theta_rel + phase - psi_i + alpha_sp) = a sin(x_i) + b cos(x_i)`` with
+        ``x_i = theta_rel - (psi_i - alpha_sp)``, and its rate at ``theta_rel' = n_rel
+        Omega_c``. Zero otherwise (the torsional balances keep the paper's stiffness-only
+        eccentricity).
+        """
+        b = self.balance
+        n = b.sun_deflection.shape[0]
+        if b.sun_line_angles is None or self.excitation.eccentricity_model != "geometric":
+            return [0.0] * n, [0.0] * n
+        g = self.params.gearset
+        rate = g.ring_teeth / g.sun_teeth
+        error, error_rate = [], []
+        for angle in b.sun_line_angles:
+            x = rate * phi - float(angle)
+            error.append(ecc_a * ca.sin(x) + ecc_b * ca.cos(x))
+            error_rate.append(rate * omega_c * (ecc_a * ca.cos(x) - ecc_b * ca.sin(x)))
+        return error, error_rate
 
     def static_initial_state(self, parameters: np.ndarray | None = None) -> np.ndarray:
         """Scaled state at rest in the static deflection for the load of ``parameters``."""
@@ -336,11 +430,18 @@ class PlanetaryModel:
         planet = omega_c * (1.0 - g.ring_teeth / g.planet_teeth)
         table = {"sun": speed, "ring": 0.0, "carrier": omega_c}
         return np.array(
-            [table.get(d, planet if d.startswith("planet") else 0.0) for d in self.balance.dofs]
+            [
+                0.0 if unit == "m" else table.get(d, planet if d.startswith("planet") else 0.0)
+                for d, unit in zip(self.balance.dofs, self.balance.dof_units, strict=True)
+            ]
         )
 
     def energy(self, q: np.ndarray, qdot: np.ndarray, sun_k, ring_k) -> np.ndarray:
         """Kinetic plus potential energy of the vibration [J], for the symmetric balances.
+
+        With the rotating frame's terms (``gyroscopic``) it is the Jacobi integral of the
+        carrier frame (the centripetal potential and the centrifugal load's work included),
+        which the Coriolis forces leave constant too.
 
         ``q``, ``qdot`` of shape (n, m); constant mesh stiffnesses ``sun_k``, ``ring_k``.
         """
@@ -351,4 +452,5 @@ class PlanetaryModel:
         k = self.stiffness_matrix(sun_k, ring_k)
         kinetic = 0.5 * np.einsum("im,ij,jm->m", qdot, self.balance.mass, qdot)
         potential = 0.5 * np.einsum("im,ij,jm->m", q, k, q)
-        return kinetic + potential
+        # with the rotating frame's terms this is the Jacobi integral of the carrier frame
+        return kinetic + potential - self.centrifugal_force() @ q

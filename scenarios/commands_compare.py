@@ -12,6 +12,8 @@ from .command_support import (
 )
 
 VARIANTS = ("paper", "classical", "pin_compliant")
+# beside the torque balances: Lin and Parker's translational-torsional model (model.dofs)
+CHOICES = (*VARIANTS, "translational_torsional")
 
 
 def register(subparsers) -> None:
@@ -30,7 +32,8 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--variants",
         default=",".join(VARIANTS),
-        help="comma-separated torque balances (default: all three)",
+        help="comma-separated torque balances, or translational_torsional for the "
+        "Lin-Parker model (default: the three torque balances)",
     )
     parser.add_argument(
         "--sweep",
@@ -107,9 +110,9 @@ def compare_command(args) -> int:
 
     check_output_dir(args.out, scenario_inputs(args))
     variants = [v.strip() for v in args.variants.split(",") if v.strip()]
-    unknown = [v for v in variants if v not in VARIANTS]
+    unknown = [v for v in variants if v not in CHOICES]
     if unknown or not variants:
-        raise UsageError(f"--variants {args.variants!r}: choose from {', '.join(VARIANTS)}")
+        raise UsageError(f"--variants {args.variants!r}: choose from {', '.join(CHOICES)}")
     sweep_spec = _parse_sweep(args.sweep) if args.sweep is not None else None
     scenario = load_from_args(args)
     if sweep_spec:

@@ -59,8 +59,11 @@ _END_LINES = 3
 #: one sample a line are off by 2.0e-4 rad/s rms of IAS on the paper's faulty set (7 % of the
 #: benchmark's noise), which biased an identified load by about 0.1 N m (2 standard
 #: deviations); at 4 samples a line it is 9.2e-6 rad/s (2 samples: 4.1e-5), measured against
-#: crossings on a 32-times finer integration.
-_OVERSAMPLE = 4
+#: crossings on a 32-times finer integration. A noise-free recording at 4 samples a line sat
+#: 1.4e-5 rad/s rms from the identification's model at the truth, 1.7e-6 at 16 samples and
+#: 1.5e-6 at 32 (then the identification's own first-order crossings dominate); 16 costs no
+#: measurable time more on a 10-revolution record (one excitation period is integrated).
+_OVERSAMPLE = 16
 
 
 def register(subparsers: Any) -> None:
@@ -519,7 +522,7 @@ def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
     ppr = scenario.encoder.ppr
     revolutions = scenario.simulation.carrier_revolutions
     # Not through the loader: the schema's and the memory estimate's limits apply to the
-    # scenario as given, and the estimate already counts these 4 samples a line
+    # scenario as given, and the estimate already counts these samples a line
     # (feasibility.RECORD_OVERSAMPLE).
     padded = dataclasses.replace(
         scenario,
@@ -540,6 +543,7 @@ def record_command(args) -> int:
 
     from .atomic import atomic_write_files
     from .progress import step
+    from .recording_checks import gearset_metadata
     from .recording_io import format_of, recording_bytes, simulated_recording
 
     out = check_output_file(args.out, inputs=scenario_inputs(args))
@@ -574,6 +578,7 @@ def record_command(args) -> int:
                     "seed": seed,
                     "truth": truth_name,
                     "first_pulse_line": 2,  # see recorder_pulse_times
+                    "gearset": gearset_metadata(scenario),
                 },
             )
         except ValueError as error:

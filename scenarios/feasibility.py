@@ -32,14 +32,14 @@ __all__ = [
     "record_states",
 ]
 
-#: Samples per encoder line of the largest simulation a command makes (``record``: 4).
-RECORD_OVERSAMPLE = 4
+#: Samples per encoder line of the largest simulation a command makes (``record``: 16).
+RECORD_OVERSAMPLE = 16
 
 #: Arrays of the record's length and of the state's width held at once (the solution's
 #: states, their derivatives for the Hermite edge search, the outputs derived from them and
-#: the copies made on the way). Measured for ``planetias record paper/sun_fault``: the peak
-#: resident memory grows by 721 MB from 2 to 60 carrier revolutions, 1243 B per sample at 4
-#: samples a line, 11.1 arrays of 14 states; 12 keeps a margin.
+#: the copies made on the way). Measured for ``planetias record paper/sun_fault`` (then at
+#: 4 samples a line): the peak resident memory grows by 721 MB from 2 to 60 carrier
+#: revolutions, 1243 B per simulated sample, 11.1 arrays of 14 states; 12 keeps a margin.
 RECORD_ARRAYS = 12
 
 #: Share of the machine's physical memory a record may take.
@@ -201,22 +201,28 @@ def physical_memory_bytes() -> int | None:
         return None
 
 
-def record_states(planets: int, pin_dofs: bool = True) -> int:
+def record_states(planets: int, pin_dofs: bool = True, translational: bool = False) -> int:
     """Most states of the model [-]: positions and speeds of the four central members, the
-    ``N`` planets and (``pin_compliant``) their ``N`` pin deflections."""
+    ``N`` planets and (``pin_compliant``) their ``N`` pin deflections; with the
+    translational-torsional model, three coordinates for each of the ``N + 3`` bodies."""
+    if translational:
+        return 2 * 3 * (planets + 3)
     return 2 * (4 + (2 if pin_dofs else 1) * planets)
 
 
 def record_memory_bytes(
-    carrier_revolutions: float, ppr: int, planets: int, pin_dofs: bool = True
+    carrier_revolutions: float,
+    ppr: int,
+    planets: int,
+    pin_dofs: bool = True,
+    translational: bool = False,
 ) -> float:
     """Memory the largest record of a scenario needs [bytes].
 
-    ``revolutions x PPR x RECORD_OVERSAMPLE`` samples, each of ``2 (4 + 2 N)`` states at most
-    (four central members and ``N`` planets, with ``N`` pin deflections for
-    ``pin_compliant``; positions and speeds) as 8-byte floats, ``RECORD_ARRAYS`` times.
+    ``revolutions x PPR x RECORD_OVERSAMPLE`` samples, each of :func:`record_states` states
+    as 8-byte floats, ``RECORD_ARRAYS`` times.
     """
-    states = record_states(planets, pin_dofs)
+    states = record_states(planets, pin_dofs, translational)
     samples = carrier_revolutions * ppr * RECORD_OVERSAMPLE + 1
     return samples * states * 8.0 * RECORD_ARRAYS
 
@@ -242,7 +248,9 @@ def check_record_memory(
     planets = _value(document, "gearset.planets")
     balance = _value(document, "model.torque_balance")
     pins = balance == "pin_compliant"
-    need = record_memory_bytes(revolutions, ppr, planets, pins)
+    translational = _value(document, "model.dofs") == "translational_torsional"
+    need = record_memory_bytes(revolutions, ppr, planets, pins, translational)
+    states = record_states(planets, pins, translational)
     limit = MEMORY_FRACTION * available
     if need <= limit:
         return
@@ -255,7 +263,7 @@ def check_record_memory(
         f"simulation.carrier_revolutions = {show_value(revolutions)}{marks['rev']} x "
         f"encoder.ppr = {ppr}{marks['ppr']}: the record would need about "
         f"{need / 2**30:.4g} GiB ({revolutions * ppr:.4g} samples x {RECORD_OVERSAMPLE} "
-        f"per line x {record_states(planets, pins)} states x 8 B x {RECORD_ARRAYS} arrays), more "
+        f"per line x {states} states x 8 B x {RECORD_ARRAYS} arrays), more "
         f"than {MEMORY_FRACTION:.0%} of this machine's {available / 2**30:.3g} GiB; at "
         f"this ppr at most {fewest:g} revolutions fit",
         source=source,

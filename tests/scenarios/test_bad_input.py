@@ -122,11 +122,15 @@ def test_scenario_refuses(case, capsys):
 def test_the_memory_estimate_scales_with_revolutions_and_ppr():
     document = load_scenario("paper/healthy").document
     gib = 2**30
-    # (5 x 2500 x 4 + 1) samples x 14 states x 8 B x 12 arrays = 67.2 MB = 0.06259 GiB
+    # (5 x 2500 x 16 + 1) samples x 14 states x 8 B x 12 arrays = 268.8 MB = 0.2503 GiB
     check_record_memory(document, available=64 * gib)
-    with pytest.raises(ValueError, match=r"about 0\.06259 GiB .* 25% of this machine's 0\.1 GiB"):
-        check_record_memory(document, available=int(0.1 * gib))
-    check_record_memory(document, available=int(0.26 * gib))  # 0.065 GiB allowed
+    with pytest.raises(ValueError, match=r"about 0\.2503 GiB .* 25% of this machine's 0\.5 GiB"):
+        check_record_memory(document, available=int(0.5 * gib))
+    check_record_memory(document, available=int(1.01 * gib))  # 0.2525 GiB allowed
+    # Lin-Parker: 3 coordinates for each of the 6 bodies, positions and speeds: 36 states
+    translational = load_scenario("paper/healthy", ["model.dofs=translational_torsional"])
+    with pytest.raises(ValueError, match=r"about 0\.6437 GiB .* x 36 states"):
+        check_record_memory(translational.document, available=int(1.01 * gib))
 
 
 # -- 4: hostile YAML --------------------------------------------------------------------------

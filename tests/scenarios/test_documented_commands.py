@@ -36,8 +36,12 @@ def documented_commands() -> list[tuple[str, str]]:
                 candidates += [part.strip() for part in line.split("&&")]
         for span in re.findall(r"`(planetias [^`]+)`", text):
             words = span.split()[1:]
-            # a command, not the mention of one ('planetias run --no-floquet' in prose)
-            if words[0] in ("list", "keys") or any(not w.startswith("-") for w in words[1:]):
+            # a command, not the mention of one in prose ('planetias run --no-floquet', '...
+            # `planetias record paper/sun_fault` with the two --sets above'): an option and
+            # a value or argument
+            options = [w for w in words[1:] if w.startswith("-")]
+            others = [w for w in words[1:] if not w.startswith("-")]
+            if words[0] in ("list", "keys") or (options and others):
                 candidates.append(span)
         for command in candidates:
             if not command.startswith("planetias ") or _PLACEHOLDER.search(command):
