@@ -24,7 +24,17 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     import numpy as np
 
-from .command_support import CommandFailed, add_command, emit_json, format_mapping, load_from_args
+from .command_support import (
+    CommandFailed,
+    UsageError,
+    add_command,
+    check_output_file,
+    emit_json,
+    format_mapping,
+    load_from_args,
+    positive_int,
+    scenario_inputs,
+)
 
 __all__ = [
     "ProcessedPulses",
@@ -109,7 +119,7 @@ def add_pulse_options(parser) -> None:
     """``--ppr``, ``--repair`` and ``--remove-line-error`` (shared with ``diagnose``)."""
     parser.add_argument(
         "--ppr",
-        type=int,
+        type=positive_int,
         metavar="N",
         help="encoder pulses per revolution (must agree with the file's, if it says)",
     )
@@ -234,6 +244,7 @@ def process_pulses(
         why = f" ({min_pulses_reason})" if min_pulses_reason else ""
         raise ValueError(f"{source}: holds {n} pulses, fewer than the {need} needed{why}")
     values, clock = recording.counter_values
+    _check_span(recording)
     report = check_pulse_train(values, ppr, clock_hz=clock, repair=repair)
     if not ppr_testable(n, ppr):
         # check_pulse_train returns its best lag even when ppr lies beyond the lags it searches
@@ -275,6 +286,40 @@ def process_pulses(
     else:
         ias = ias_from_pulse_times(train, ppr, clock_hz=clock)
     return ProcessedPulses(recording, ppr, report, ias, line_error, tuple(warnings))
+
+
+#: Most pulse intervals a record may span per pulse it holds (a time of 1e300 s in a
+#: recording of seconds would make the pulse-train check allocate an array of its span).
+_SPAN_PER_PULSE = 100
+
+
+def _check_span(recording) -> None:
+    """Refuse a recording whose times span far more intervals than it has pulses.
+
+    Raises
+    ------
+    ValueError
+        Naming the first and last time and the span, in median pulse intervals.
+    """
+    import numpy as np
+
+    values, clock = recording.counter_values
+    times = np.asarray(values, dtype=np.float64) / (clock or 1.0)
+    times = times[np.isfinite(times)]
+    if times.size < 3:
+        return  # the pulse-train check reports it
+    steps = np.diff(times)
+    steps = steps[steps > 0]
+    if not steps.size:
+        return
+    span = (times.max() - times.min()) / float(np.median(steps))
+    limit = _SPAN_PER_PULSE * times.size + 10**6
+    if not span <= limit:
+        raise ValueError(
+            f"{recording.source}: the pulse times run from {times.min():.6g} s to "
+            f"{times.max():.6g} s, {span:.3g} median pulse intervals for {times.size} pulses "
+            f"(at most {limit:.3g} are checked): a time is wrong; cut the recording there"
+        )
 
 
 def ppr_testable(n_pulses: int, ppr: int) -> bool:
@@ -476,11 +521,17 @@ def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
 
     ppr = scenario.encoder.ppr
     revolutions = scenario.simulation.carrier_revolutions
-    padded = scenario.with_overrides(
-        [
-            f"simulation.carrier_revolutions={revolutions + _END_LINES / ppr!r}",
-            f"encoder.ppr={ppr * _OVERSAMPLE}",
-        ]
+    # Not through the loader: the schema's and the memory estimate's limits apply to the
+    # scenario as given, and the estimate already counts these samples a line
+    # (feasibility.RECORD_OVERSAMPLE).
+    padded = dataclasses.replace(
+        scenario,
+        simulation=dataclasses.replace(
+            scenario.simulation,
+            carrier_revolutions=revolutions + _END_LINES / ppr,
+            samples_per_revolution=ppr * _OVERSAMPLE,
+        ),
+        encoder=dataclasses.replace(scenario.encoder, ppr=ppr * _OVERSAMPLE),
     )
     run = simulate_scenario(padded, quiet=quiet, floquet=False)
     return run.solution.carrier_pulse_times()[_OVERSAMPLE - 1 :: _OVERSAMPLE][1:-1]
@@ -490,18 +541,17 @@ def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
 
-    from .atomic import atomic_write_bytes, atomic_write_text
+    from .atomic import atomic_write_files
     from .progress import step
     from .recording_checks import gearset_metadata
     from .recording_io import format_of, recording_bytes, simulated_recording
 
-    out = Path(args.out)
+    out = check_output_file(args.out, inputs=scenario_inputs(args))
     fmt = format_of(out)
-    if not out.parent.is_dir():
-        raise ValueError(f"{out}: the folder {out.parent} does not exist")
-    scenario = load_from_args(args)
+    check_output_file(f"{out}.truth.json", inputs=scenario_inputs(args), option="--out")
     if args.seed is not None and args.seed < 0:
-        raise ValueError(f"--seed {args.seed} must be a non-negative integer")
+        raise UsageError(f"--seed {args.seed} must be a non-negative integer")
+    scenario = load_from_args(args)
     seed = scenario.encoder.seed if args.seed is None else args.seed
     ppr = scenario.encoder.ppr
     revolutions = scenario.simulation.carrier_revolutions
@@ -535,14 +585,8 @@ def record_command(args) -> int:
             raise ValueError(f"{scenario.source}: encoder: {error}") from None
         truth = truth_document(scenario, seed, recording, out, revolutions)
         data = recording_bytes(recording, fmt)
-    truth_existed = truth_path.exists()
-    atomic_write_text(truth_path, json.dumps(truth, indent=2, allow_nan=False) + "\n")
-    try:
-        atomic_write_bytes(out, data)
-    except BaseException:
-        if not truth_existed:
-            truth_path.unlink(missing_ok=True)
-        raise
+    truth_text = json.dumps(truth, indent=2, allow_nan=False) + "\n"
+    atomic_write_files({out: data, truth_path: truth_text.encode("utf-8")})
     if args.json:
         emit_json({"written": [str(out), str(truth_path)], "truth": truth})
     elif not args.quiet:
@@ -662,12 +706,10 @@ def ias_command(args) -> int:
     from .atomic import atomic_write_bytes
     from .progress import step
 
-    out = Path(args.out)
+    out = check_output_file(args.out, inputs=[args.recording, args.scenario])
     fmt = {".npz": "npz", ".csv": "csv"}.get(out.suffix.lower())
     if fmt is None:
         raise ValueError(f"{out}: unknown IAS suffix {out.suffix or '(none)'!r}; use .npz or .csv")
-    if not out.parent.is_dir():
-        raise ValueError(f"{out}: the folder {out.parent} does not exist")
     recording, ppr = read_for_command(args.recording, args.ppr)
     protect, scenario = _protect_orders(args, ppr)
     need, why = (3, "") if scenario is None else minimum_pulses(scenario_orders(scenario), ppr)
