@@ -45,7 +45,7 @@ from .reporting import condition_estimates, symmetry_of
 from .result import Adequacy, CandidateFit, ConvergenceError, Identification
 from .selection import CRITERIA, compare
 from .solve import GaussNewtonSettings
-from .uncertainty import correlation, covariance
+from .uncertainty import Z95, correlation, covariance, depth_and_phase
 
 __all__ = [
     "ADEQUACY_THRESHOLD",
@@ -532,6 +532,8 @@ class Identifier:
                     starts=first.starts + fits["both"].starts,
                 )
 
+        self._refine_nested(fits, start, run, warm)
+
         if s.mode == "multiple_shooting":
             from .multiple_shooting import refine_fits
 
@@ -540,6 +542,71 @@ class Identifier:
 
         notes["line_shift"] = shift
         return self._conclude(data, fits, quality, notes, began, average)
+
+    @staticmethod
+    def _resolved(fit: CandidateFit, effect: str) -> bool:
+        """Whether ``fit``'s estimate of an effect stands out of zero (beyond 1.96 sigma)."""
+        if not fit.converged or fit.covariance is None:
+            return True  # nothing to say it does not: leave the fit as it is
+        if effect == "stiffness_loss":
+            std = fit.std.get("stiffness_loss", math.inf)
+            return math.isfinite(std) and fit.values["stiffness_loss"] > Z95 * std
+        i, j = fit.unknowns.index("eccentricity_a"), fit.unknowns.index("eccentricity_b")
+        depth, depth_std, _, _ = depth_and_phase(
+            fit.values["eccentricity_a"],
+            fit.values["eccentricity_b"],
+            fit.covariance[np.ix_([i, j], [i, j])],
+        )
+        return math.isfinite(depth_std) and depth > Z95 * depth_std
+
+    def _refine_nested(self, fits, start, run, warm) -> None:
+        """Restart a nested candidate from a larger one whose extra effect is not resolved.
+
+        A larger candidate holds the nested one (its extra effect at zero), so the nested
+        fit can be no better than the larger one's optimum with that effect removed. Where
+        the larger fit ends lower with its extra effect consistent with zero, the nested fit
+        stopped short (near the numerical floor of a noise-free record the cost resolves
+        only a few units of chi-square), and model selection would pay the larger model for
+        nothing: a noise-free eccentric record read "both" with a loss of 0.0000 (measured,
+        December 2026). The nested candidate is fitted again from the larger one's values;
+        the better of its two fits is kept.
+        """
+        pairs = (
+            ("both", "eccentricity", "stiffness_loss"),
+            ("both", "localized fault", "eccentricity"),
+            ("localized fault", "healthy", "stiffness_loss"),
+            ("eccentricity", "healthy", "eccentricity"),
+        )
+        for larger, nested, effect in pairs:
+            big, small = fits[larger], fits[nested]
+            if not big.converged or big.chi_square >= small.chi_square - 1.0:
+                continue
+            if self._resolved(big, effect):
+                continue
+            values = dict(big.values)
+            if effect == "stiffness_loss":
+                values.update(stiffness_loss=0.0, fault_tooth=0.0)
+            else:
+                values.update(eccentricity_a=0.0, eccentricity_b=0.0)
+            if small.fault_tooth is not None:
+                values["fault_tooth"] = float(small.fault_tooth)
+            label = f"from the {larger} fit without its {effect.replace('_', ' ')}"
+            first = small
+            run(
+                nested,
+                [start(label, small.unknowns, values, {}, warm)],
+                lambda i, tooth_k=small.fault_tooth: tooth_k,
+            )
+            again = fits[nested]
+            if again.chi_square >= first.chi_square:
+                fits[nested] = first
+            else:
+                fits[nested] = dataclasses.replace(
+                    again,
+                    iterations=again.iterations + first.iterations,
+                    seconds=again.seconds + first.seconds,
+                    starts=first.starts + again.starts,
+                )
 
     def adequacy(self, fit: CandidateFit, quality, floor: float) -> Adequacy:
         """Whether ``fit`` explains the recording: its residual against the noise.
@@ -586,6 +653,19 @@ class Identifier:
                 fits,
             )
         verdict, evidence = compare(fits, criterion)
+        # a candidate is not preferred for an effect it cannot tell from zero: the nested one
+        # without that effect holds the same information (Occam, beyond what BIC counts when
+        # the residuals sit at a noise-free record's numerical floor)
+        drop = {"both": (("stiffness_loss", "eccentricity"), ("eccentricity", "localized fault"))}
+        drop["localized fault"] = (("stiffness_loss", "healthy"),)
+        drop["eccentricity"] = (("eccentricity", "healthy"),)
+        changed = True
+        while changed:
+            changed = False
+            for effect, nested in drop.get(verdict, ()):
+                if fits[nested].converged and not self._resolved(fits[verdict], effect):
+                    verdict, changed = nested, True
+                    break
         selected = fits[verdict]
         # a fit that stopped short of converging where its criterion, at what its last
         # linearisation promised, beats the selected one's might have won: then the
