@@ -741,7 +741,10 @@ def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
     m = res.statistic_samples
     n = res.n_samples
     dof = k + (1 if tooth is not None else 0)
-    variance = chi2 / max(m - dof, 1)
+    # the residuals are in units of their known scale (noise and numerical floor): inflated
+    # when the fit is worse than that, never shrunk below it (a noise-free record's chi-square
+    # per degree of freedom of 0.03 claimed intervals 6 times too narrow, measured)
+    variance = max(chi2 / max(m - dof, 1), 1.0)
     cov = corr = None
     std = {}
     if outcome.converged:

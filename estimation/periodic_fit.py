@@ -323,8 +323,11 @@ class PeriodicResiduals:
         spectrum = self.average.spectrum
         if spectrum is None:
             return None
+        # the floor, the same in every period, counts whole in each phase mean: white in the
+        # phase at ``periods floor^2`` on the scale of one interval's noise spectrum
         periods = float(np.mean(self.average.counts))
-        return spectrum / (self.residual_scale**2 + periods * self.model_floor**2)
+        floor = periods * self.model_floor**2
+        return (spectrum + floor) / (self.residual_scale**2 + floor)
 
     def column_noise(self) -> np.ndarray:
         """Expected norm of the noise in each Jacobian column [residual units per theta].

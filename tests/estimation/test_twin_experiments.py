@@ -48,7 +48,7 @@ def test_a_fault_fit_from_a_wrong_start_recovers_the_truth(identifier, twin):
     problem = EstimationProblem(identifier.model, 2500, ("stiffness_loss", *NUISANCE), ref)
     start = dict(ref, stiffness_loss=0.1, load_torque=65.0, mesh_damping_ratio=0.08)
     average = data.periodic_average(identifier.lines)
-    res = identifier._residuals(problem, average, 0.0028)
+    res = identifier._residuals(problem, average, 0.0028, None, 0.0)
     out = fit_residuals(res, problem.theta_of(start))
     assert out.converged, out.message
     fit = candidate_fit("localized fault", res, out, 0, (), 0.0)
@@ -126,7 +126,7 @@ def test_multiple_shooting_fits_a_transient_the_periodic_mode_cannot(identifier,
     # the periodic mode on the same record: the transient biases it by many of the shooting
     # fit's standard deviations, and its sandwich covariance (noise from the period scatter,
     # which holds the transient) owns up to it with a wider interval
-    periodic_res = identifier._residuals(problem, data.periodic_average(625), 0.002)
+    periodic_res = identifier._residuals(problem, data.periodic_average(625), 0.002, None, 0.0)
     periodic = fit_residuals(periodic_res, theta0)
     fit = candidate_fit("localized fault", periodic_res, periodic, 0, (), 0.0)
     bias = abs(fit.values["load_torque"] - true["load_torque"])
