@@ -120,8 +120,13 @@ def check_gear_orders(
             f"{x.size} samples ({revolutions:.3g} revolutions) hold fewer than four periods "
             f"of order {family_order:g}: too short to tell its comb"
         )
-    lines_found = _sharp_lines(x, samples_per_rev, family_order, line_snr)
-    on, off, whole_only, strongest, count = lines_found
+    on, off, whole_only, strongest, count = _sharp_lines(x, samples_per_rev, family_order, line_snr)
+
+    def verdict(consistent, reason):
+        return GearOrdersCheck(
+            family_order, on, off, whole_only, strongest, count, consistent, reason
+        )
+
     if lines_per_period is not None and x.size >= 3 * int(lines_per_period):
         period = int(lines_per_period)
         phase = np.arange(x.size) % period
@@ -130,21 +135,10 @@ def check_gear_orders(
         total = float(
             np.sum(order_spectrum(scatter, samples_per_rev, window="hann").amplitude ** 2)
         )
-        s_on, s_off, _, s_strongest, _ = _sharp_lines(
-            scatter, samples_per_rev, family_order, line_snr
-        )
+        s_on, s_off, _, _, _ = _sharp_lines(scatter, samples_per_rev, family_order, line_snr)
         periodic = s_on + s_off
         if total > 0 and periodic / total > max_scatter_line_fraction:
-            where = s_strongest
-            if where is None:
-                where = float("nan")
-            return GearOrdersCheck(
-                family_order,
-                on,
-                off,
-                whole_only,
-                strongest,
-                count,
+            return verdict(
                 False,
                 f"{100 * periodic / total:.3g} % of what does not repeat with the scenario's "
                 f"excitation period ({period} samples) sits in sharp lines: the recording holds "
@@ -152,36 +146,17 @@ def check_gear_orders(
                 "tooth counts) or not stationary",
             )
     if count == 0 or on + off == 0.0:
-        return GearOrdersCheck(
-            family_order,
-            on,
-            off,
-            whole_only,
-            strongest,
-            count,
-            None,
-            "no sharp line stands out of the noise: the gear set cannot be checked",
+        return verdict(
+            None, "no sharp line stands out of the noise: the gear set cannot be checked"
         )
     share = off / (on + off)
     if share <= max_off_fraction:
-        return GearOrdersCheck(
-            family_order,
-            on,
-            off,
-            whole_only,
-            strongest,
-            count,
+        return verdict(
             True,
             f"{100 * (1 - share):.3g} % of the sharp lines' power (whole carrier orders "
             f"aside) lies on the harmonics of order {family_order:.6g} (Z_r/Z_s)",
         )
-    return GearOrdersCheck(
-        family_order,
-        on,
-        off,
-        whole_only,
-        strongest,
-        count,
+    return verdict(
         False,
         f"{100 * share:.3g} % of the sharp lines' power lies off the harmonics of order "
         f"{family_order:.6g} (Z_r/Z_s of the scenario) and off the whole carrier orders, "

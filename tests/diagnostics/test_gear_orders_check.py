@@ -1,0 +1,65 @@
+"""check_gear_orders on synthetic signals whose lines are placed by hand (not by the model)."""
+
+import numpy as np
+import pytest
+
+from planetias.diagnostics import check_gear_orders
+
+PPR = 2500
+REVS = 10
+
+
+def lines(orders, amplitudes, n=PPR * REVS, seed=0, noise=0.0, pattern=0.0):
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    x = 18.85 + sum(
+        a * np.cos(2 * np.pi * o * k / PPR + rng.uniform(0, 6.28))
+        for o, a in zip(orders, amplitudes, strict=True)
+    )
+    x = x + noise * rng.standard_normal(n)
+    if pattern:  # a fixed error on each of the PPR lines, repeating every revolution
+        x = x + np.tile(pattern * rng.standard_normal(PPR), n // PPR)
+    return x
+
+
+def test_lines_on_the_comb_are_consistent_and_another_comb_is_not():
+    comb4 = [84.0, 168.0, 12.0, 80.0, 88.0, 1156.0]  # harmonics of Zr/Zs = 84/21 = 4
+    ok = check_gear_orders(lines(comb4, [1e-2, 5e-3, 1e-3, 2e-3, 2e-3, 3e-2]), PPR, 4.0)
+    assert ok.consistent is True
+    comb = [81.0 / 21 * h for h in (1, 3, 5, 19, 22)]  # another ring and sun: 3.857...
+    other = check_gear_orders(lines(comb, [5e-3, 4e-3, 3e-3, 1e-2, 1e-2]), PPR, 4.0)
+    assert other.consistent is False
+    assert other.strongest_off_comb == pytest.approx(81.0 / 21 * 19, abs=0.1)
+
+
+def test_an_encoder_line_pattern_at_every_whole_order_does_not_count_against_the_set():
+    comb4 = [84.0, 168.0, 252.0]
+    x = lines(comb4, [1e-2, 5e-3, 2e-3], pattern=2e-3, noise=1e-3)
+    check = check_gear_orders(x, PPR, 4.0)
+    assert check.consistent is True
+    assert check.whole_order_power > 0.0  # seen, and left out
+
+
+def test_noise_alone_cannot_tell_and_aliases_of_the_comb_count_on_it():
+    quiet = check_gear_orders(lines([], [], noise=1e-3), PPR, 4.0)
+    assert quiet.consistent is None
+    # 16 x 84 = 1344 orders lies above the Nyquist order 1250 and folds to 1156
+    folded = check_gear_orders(lines([2500.0 - 1344.0, 84.0], [3e-2, 1e-2]), PPR, 4.0)
+    assert folded.consistent is True
+
+
+def test_periodic_content_of_another_period_in_the_scatter_is_caught():
+    # same mesh comb, but lines at odd multiples of 14 (a sun of 18 teeth: 3 x 84/18): they do
+    # not repeat with 625 samples (a quarter turn), the scenario's excitation period
+    x = lines([84.0, 168.0, 14.0, 42.0, 70.0], [1e-2, 5e-3, 4e-3, 4e-3, 4e-3])
+    assert check_gear_orders(x, PPR, 4.0).consistent is True  # on the whole-order comb...
+    assert check_gear_orders(x, PPR, 4.0, lines_per_period=625).consistent is False
+
+
+def test_bad_input_is_refused_with_the_value():
+    with pytest.raises(ValueError, match="family_order"):
+        check_gear_orders(np.ones(10000), PPR, -4.0)
+    with pytest.raises(ValueError, match="too short"):
+        check_gear_orders(np.ones(100), PPR, 4.0)
+    with pytest.raises(ValueError, match="not finite"):
+        check_gear_orders(np.full(25000, np.nan), PPR, 4.0)
