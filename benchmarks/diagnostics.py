@@ -10,7 +10,11 @@ Measured, each as the best of a few interleaved repetitions:
 * ``separate``: the same five results from the five public functions called one after the other
   (each takes its own transforms), for comparison;
 * ``pulses_to_ias``: 10**7 encoder rising-edge times to IAS (target: under 1 s);
-* ``pulse_report``: :func:`planetias.diagnostics.check_pulse_train` on the same 10**7 pulses.
+* ``pulse_report``: :func:`planetias.diagnostics.check_pulse_train` on the same 10**7 pulses;
+* ``ttl_to_edges`` and ``sine_to_edges``: 10**7 samples of an encoder's A channel sampled at
+  2 MHz (3 carrier rev/s, 267 samples a line, 1 % noise), a sharp TTL and a 1 Vpp sine, to
+  rising-edge times (:func:`planetias.diagnostics.sampled_edges.rising_edges`; target: under
+  1 s each), with the rms error of the edges found in sample periods.
 
 Run: ``python benchmarks/diagnostics.py`` (about half a minute on two cores). The last line holds
 key=value pairs for CI.
@@ -33,6 +37,8 @@ from planetias.diagnostics import (
     reconstruct_abnormal,
     sideband_energy_ratio,
 )
+from planetias.diagnostics.encoder_signals import encoder_channels
+from planetias.diagnostics.sampled_edges import rising_edges
 
 N = 10**7
 SPR = 2500  # samples (encoder lines) per carrier revolution
@@ -58,6 +64,24 @@ def pulse_times(n: int) -> np.ndarray:
     """Rising edges [s] of a 2500-line encoder at 3 rev/s with a 1 % ripple at order 12."""
     theta = np.arange(n) * (2 * np.pi / SPR)
     return (theta + 0.01 * np.sin(ABNORMAL * theta) / ABNORMAL) / (2 * np.pi * 3.0)
+
+
+FS = 2e6  # [Hz] the DAQ's sample rate
+
+
+def sampled_channel(kind: str, n: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """``n`` samples of the A channel at FS (3.1 rev/s with a 1 % ripple at order 12, 1 %
+    noise), its true edges [s] and the time of its first sample [s]."""
+    lines = int(n / (FS / (3.1 * SPR))) + 2
+    theta = np.arange(lines) * (2 * np.pi / SPR)
+    edges = 1e-4 + (theta + 0.01 * np.sin(ABNORMAL * theta) / ABNORMAL) / (2 * np.pi * 3.1)
+    channels, start = encoder_channels(edges, SPR, FS, kind=kind, noise=0.01, seed=1)
+    return channels[0, :n].copy(), edges, start
+
+
+def edge_rms(found: np.ndarray, edges: np.ndarray, start: float) -> float:
+    """RMS error of the edges found [sample periods]."""
+    return float(np.sqrt(np.mean((start + found - edges[: found.size]) ** 2)) * FS)
 
 
 def baseline(x: np.ndarray) -> None:
@@ -86,6 +110,8 @@ def timed(fn, *args) -> float:
 def main() -> int:
     x = ias_signal(N)
     times = pulse_times(N)
+    ttl, ttl_edges, ttl_start = sampled_channel("ttl", N)
+    sine, sine_edges, sine_start = sampled_channel("sine", N)
     best: dict[str, float] = {}
     plan = [
         ("fft", baseline, x, REPEATS),
@@ -93,6 +119,8 @@ def main() -> int:
         ("separate", separate, x, 2),
         ("pulses_to_ias", lambda t: ias_from_pulse_times(t, SPR), times, REPEATS),
         ("pulse_report", lambda t: check_pulse_train(t, SPR), times, 1),
+        ("ttl_to_edges", lambda a: rising_edges(a, FS), ttl, REPEATS),
+        ("sine_to_edges", lambda a: rising_edges(a, FS), sine, REPEATS),
     ]
     for round_ in range(REPEATS):
         for name, fn, arg, repeats in plan:
@@ -106,7 +134,11 @@ def main() -> int:
         ("five public functions one by one", best["separate"], best["separate"] / fft, ""),
         ("1e7 pulses -> IAS", best["pulses_to_ias"], np.nan, "< 1 s"),
         ("1e7 pulses -> quality report", best["pulse_report"], np.nan, ""),
+        ("1e7 samples, sharp TTL -> edges", best["ttl_to_edges"], np.nan, "<= 1 s"),
+        ("1e7 samples, 1 Vpp sine -> edges", best["sine_to_edges"], np.nan, "<= 1 s"),
     ]
+    ttl_rms = edge_rms(rising_edges(ttl, FS), ttl_edges, ttl_start)
+    sine_rms = edge_rms(rising_edges(sine, FS), sine_edges, sine_start)
     print(f"{'measurement':<46} {'seconds':>8} {'x fft':>7}  target")
     for label, seconds, ratio, target in rows:
         ratio_text = f"{ratio:7.2f}" if np.isfinite(ratio) else f"{'':7}"
@@ -116,9 +148,22 @@ def main() -> int:
         f"chain_over_fft={best['chain'] / fft:.2f} "
         f"separate_over_fft={best['separate'] / fft:.2f} "
         f"pulses_to_ias_s={best['pulses_to_ias']:.3f} "
-        f"pulse_report_s={best['pulse_report']:.3f}"
+        f"pulse_report_s={best['pulse_report']:.3f} "
+        f"ttl_to_edges_s={best['ttl_to_edges']:.3f} sine_to_edges_s={best['sine_to_edges']:.3f} "
+        f"ttl_edge_rms_over_floor={ttl_rms * np.sqrt(12):.3f} sine_edge_rms_Ts={sine_rms:.4f}"
     )
-    ok = best["chain"] <= 3 * fft and best["pulses_to_ias"] < 1.0
+    print(
+        f"edge rms: sharp TTL {ttl_rms:.4f} T_s = {ttl_rms * np.sqrt(12):.3f} T_s/sqrt(12) "
+        f"(target <= 1.1); sine {sine_rms:.4f} T_s (target <= 0.05)"
+    )
+    ok = (
+        best["chain"] <= 3 * fft
+        and best["pulses_to_ias"] < 1.0
+        and best["ttl_to_edges"] <= 1.0
+        and best["sine_to_edges"] <= 1.0
+        and ttl_rms * np.sqrt(12) <= 1.1
+        and sine_rms <= 0.05
+    )
     return 0 if ok else 1
 
 
