@@ -25,6 +25,8 @@ def add_encoder_artefacts(
     line_error_rms_rad: float = 0.0,
     timing_jitter_s: float = 0.0,
     seed: int = 0,
+    line_pattern_seed: int | None = None,
+    line_offsets=None,
 ) -> np.ndarray:
     """Ideal rising-edge times with speed noise, line-spacing error and jitter added [s].
 
@@ -47,6 +49,13 @@ def add_encoder_artefacts(
     seed : int, optional
         The three artefacts draw from independent streams of it (``SeedSequence(seed).spawn``),
         so the line offsets do not change with the record length or the other settings.
+    line_pattern_seed : int, optional
+        Seed of the line offsets alone, independent of ``seed``: the pattern is a property of
+        the encoder's disc, so recordings of one encoder that differ in ``seed`` (noise,
+        jitter) share it. Default None: the offsets come from ``seed``'s own stream.
+    line_offsets : array_like, shape (ppr,), optional
+        The line offsets themselves [rad] (a calibration, ``encoder.line_error_file``), used
+        as given instead of drawn; ``line_error_rms_rad`` must then be 0.
 
     Returns
     -------
@@ -75,6 +84,25 @@ def add_encoder_artefacts(
     line_rng, noise_rng, jitter_rng = (
         np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
     )
+    if line_pattern_seed is not None:
+        if isinstance(line_pattern_seed, bool) or int(line_pattern_seed) != line_pattern_seed:
+            raise ValueError(f"{line_pattern_seed=} must be a non-negative integer")
+        if line_pattern_seed < 0:
+            raise ValueError(f"{line_pattern_seed=} must be a non-negative integer")
+        line_rng = np.random.default_rng(np.random.SeedSequence([0x1E5, int(line_pattern_seed)]))
+    offsets = None
+    if line_offsets is not None:
+        if line_error_rms_rad > 0:
+            raise ValueError(
+                f"give line_offsets or line_error_rms_rad={line_error_rms_rad!r}, not both"
+            )
+        offsets = np.asarray(line_offsets, dtype=np.float64)
+        if offsets.shape != (ppr,):
+            raise ValueError(f"line_offsets must have shape ({ppr},), got {offsets.shape}")
+        finite = np.isfinite(offsets)
+        if not finite.all():
+            k = int(np.argmin(finite))
+            raise ValueError(f"line_offsets[{k}]={float(offsets[k])!r} is not finite")
     step = 2.0 * math.pi / ppr
     if ias_noise_rad_per_s > 0:
         speed = step / np.diff(t)
@@ -89,10 +117,18 @@ def add_encoder_artefacts(
     if line_error_rms_rad > 0:
         offsets = line_error_rms_rad * line_rng.standard_normal(ppr)
         offsets -= offsets.mean()
+    if offsets is not None and offsets.any():
         dt = np.diff(t)
         local = np.concatenate([dt[:1], 0.5 * (dt[1:] + dt[:-1]), dt[-1:]])
         t = t + offsets[np.arange(t.size) % ppr] * (local / step)
-        _check_order(t, "line_error_rms_rad", line_error_rms_rad)
+        _check_order(
+            t,
+            *(
+                ("line_error_rms_rad", line_error_rms_rad)
+                if line_offsets is None
+                else ("line_offsets rms", float(np.sqrt(np.mean(offsets**2))))
+            ),
+        )
     if timing_jitter_s > 0:
         t = t + timing_jitter_s * jitter_rng.standard_normal(t.size)
         _check_order(t, "timing_jitter_s", timing_jitter_s)

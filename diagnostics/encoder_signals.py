@@ -94,13 +94,16 @@ def encoder_channels(
     rise_time = check_nonnegative("rise_time", rise_time)
     noise = check_nonnegative("noise", noise)
     edges = np.asarray(edge_times, dtype=np.float64)
-    if edges.ndim != 1 or edges.size < 2 or not (np.diff(edges) > 0).all():
+    if edges.ndim != 1 or edges.size < 2 or not np.isfinite(edges).all():
+        raise ValueError("edge_times must be 1-D, finite, at least 2 edges")
+    if not (np.diff(edges) > 0).all():
         raise ValueError("edge_times must be 1-D, increasing, at least 2 edges")
     if edges[0] < 0:
         raise ValueError(f"edge_times[0]={edges[0]!r} is negative")
     first, last = edges[1] - edges[0], edges[-1] - edges[-2]
     start_time = max(0.0, edges[0] - _LEAD * first)
-    n_samples = int(math.floor((edges[-1] + _TAIL * last - start_time) * fs)) + 1
+    span = (edges[-1] + _TAIL * last - start_time) * fs
+    n_samples = math.floor(span) + 1 if span < _MOST_SAMPLES else _MOST_SAMPLES + 1
     if n_samples > _MOST_SAMPLES:
         raise ValueError(
             f"{n_samples} samples at {fs=} Hz are more than {_MOST_SAMPLES}: lower the rate "

@@ -184,7 +184,7 @@ def diagnose_command(args) -> int:
 
     scenario = load_from_args(args)
     orders = scenario_orders(scenario)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     need, why = minimum_pulses(orders, ppr)
     with step("checking the pulse train", quiet=args.quiet):
         processed = process_pulses(

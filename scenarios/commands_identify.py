@@ -189,7 +189,7 @@ def identify_command(args) -> int:
 
     scenario = load_from_args(args)
     settings = _settings(args)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
     say_report(processed, args.quiet or args.json)
     first = args.first_line

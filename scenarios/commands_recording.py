@@ -71,7 +71,42 @@ def register(subparsers: Any) -> None:
         "--seed",
         type=int,
         metavar="N",
-        help="seed of the encoder artefacts (default: the scenario's encoder.seed)",
+        help="seed of the noise, jitter and quantization (default: the scenario's "
+        "encoder.seed); the line pattern is the encoder's own (encoder.line_pattern_seed or "
+        "encoder.line_error_file), the same for every seed",
+    )
+    parser.add_argument(
+        "--format",
+        choices=sorted(FORMAT_CHOICES),
+        help="file format (default: from the suffix of FILE: .csv .npz .h5 .hdf5 .mat .tdms "
+        ".wav); mat73 is MATLAB's HDF5-based v7.3",
+    )
+    parser.add_argument(
+        "--sample-rate",
+        type=float,
+        metavar="HZ",
+        help="write the encoder's A/B/Z channels as a DAQ sampling at HZ would have recorded "
+        "them, instead of edge times (default for wav: 2e6)",
+    )
+    parser.add_argument(
+        "--signal",
+        choices=("ttl", "sine"),
+        default="ttl",
+        help="sampled channels: a 0-1 V TTL square wave or a 1 Vpp sine (default ttl)",
+    )
+    parser.add_argument(
+        "--noise",
+        type=float,
+        default=0.0,
+        metavar="FRACTION",
+        help="sampled channels: rms white noise as a fraction of the amplitude (0.5 V)",
+    )
+    parser.add_argument(
+        "--rise-time",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="sampled TTL channels: duration of each edge's ramp [s] (default 0: a step)",
     )
     parser = add_command(
         subparsers,
@@ -102,8 +137,23 @@ def register(subparsers: Any) -> None:
     )
 
 
+#: ``record --format`` names.
+FORMAT_CHOICES = ("csv", "npz", "h5", "hdf5", "mat", "mat73", "tdms", "wav")
+
+#: ``record``'s sample rate for a WAV file when ``--sample-rate`` is not given [Hz].
+_WAV_SAMPLE_RATE = 2e6
+
+
 def add_pulse_options(parser) -> None:
-    """``--ppr``, ``--repair`` and ``--remove-line-error`` (shared with ``diagnose``)."""
+    """``--ppr``, ``--channel``, ``--repair`` and ``--remove-line-error`` (shared with
+    ``diagnose`` and ``identify``)."""
+    parser.add_argument(
+        "--channel",
+        metavar="NAME|INDEX",
+        help="the file's channel holding the encoder (a name or 0-based index); A,B[,Z] for "
+        "sampled quadrature channels with an optional index, which fixes the line of the "
+        "first pulse (default: pulse_times_s or ticks, else channels named A, B, Z)",
+    )
     parser.add_argument(
         "--ppr",
         type=int,
@@ -377,11 +427,14 @@ def say_report(processed: ProcessedPulses, quiet: bool) -> None:
         print(f"planetias: warning: {processed.recording.source}: {warning}", file=sys.stderr)
 
 
-def read_for_command(path: str, ppr: int | None, default_ppr: int | None = None):
-    """Read a recording and settle its PPR (the file's, ``--ppr``, else ``default_ppr``)."""
+def read_for_command(
+    path: str, ppr: int | None, default_ppr: int | None = None, channel: str | None = None
+):
+    """Read a recording (``--channel``) and settle its PPR (the file's, ``--ppr``, else
+    ``default_ppr``)."""
     from .recording_io import read_recording
 
-    recording = read_recording(path, ppr=ppr)
+    recording = read_recording(path, ppr=ppr, channel=channel)
     chosen = recording.ppr if recording.ppr is not None else default_ppr
     if chosen is None:
         raise ValueError(
@@ -391,7 +444,9 @@ def read_for_command(path: str, ppr: int | None, default_ppr: int | None = None)
 
 
 # -- record ---------------------------------------------------------------------------------
-def truth_document(scenario, seed: int, recording, out: Path, revolutions: float) -> dict:
+def truth_document(
+    scenario, seed: int, recording, out: Path, revolutions: float, fmt: str | None = None
+) -> dict:
     """What ``FILE.truth.json`` says about a simulated recording (plain JSON data)."""
     from planetias import __version__
 
@@ -440,11 +495,13 @@ def truth_document(scenario, seed: int, recording, out: Path, revolutions: float
             "line_error_rms_rad": e.line_error_rms_rad,
             "timing_jitter_s": e.timing_jitter_s,
             "ias_noise_rad_per_s": e.ias_noise_rad_per_s,
+            "line_pattern_seed": e.line_pattern_seed,
+            "line_error_file": e.line_error_file,
         },
         "seed": seed,
         "recording": {
             "file": out.name,
-            "format": out.suffix.lower().lstrip("."),
+            "format": fmt or out.suffix.lower().lstrip("."),
             "pulses": recording.n_pulses,
             "carrier_revolutions": revolutions,
             "first_pulse_line": 2,
@@ -483,6 +540,51 @@ def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
     return run.solution.carrier_pulse_times()[_OVERSAMPLE - 1 :: _OVERSAMPLE][1:-1]
 
 
+def load_line_errors(path: str, ppr: int) -> np.ndarray:
+    """The line errors [rad] of ``encoder.line_error_file``: JSON with ``line_errors_rad``, or
+    text with one value a line (``#`` comments), ``ppr`` of them."""
+    import numpy as np
+
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"encoder.line_error_file: {path}: cannot be read ({error})") from None
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError:
+        document = None
+    if isinstance(document, dict):
+        values = document.get("line_errors_rad")
+        if values is None:
+            raise ValueError(f"encoder.line_error_file: {path}: no 'line_errors_rad' list")
+    else:
+        values = []
+        for number, line in enumerate(text.splitlines(), 1):
+            s = line.split("#")[0].strip()
+            if not s:
+                continue
+            try:
+                values.append(float(s))
+            except ValueError:
+                raise ValueError(
+                    f"encoder.line_error_file: {path}: line {number}: {s!r} is not a number [rad]"
+                ) from None
+    try:
+        offsets = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"encoder.line_error_file: {path}: line errors must be numbers") from None
+    if offsets.shape != (ppr,):
+        raise ValueError(
+            f"encoder.line_error_file: {path}: holds {offsets.size} line errors, the encoder "
+            f"has ppr={ppr} lines"
+        )
+    if not np.isfinite(offsets).all():
+        k = int(np.argmin(np.isfinite(offsets)))
+        raise ValueError(f"encoder.line_error_file: {path}: line {k}: not finite")
+    return offsets
+
+
 def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
@@ -490,9 +592,19 @@ def record_command(args) -> int:
     from .atomic import atomic_write_bytes, atomic_write_text
     from .progress import step
     from .recording_io import format_of, recording_bytes, simulated_recording
+    from .write_formats import FORMAT_NAMES, sampled_form
 
     out = Path(args.out)
-    fmt = format_of(out)
+    fmt = FORMAT_NAMES[args.format] if args.format else format_of(out)
+    rate = args.sample_rate
+    if fmt == "wav" and rate is None:
+        rate = _WAV_SAMPLE_RATE
+    if rate is not None and not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"--sample-rate {rate!r} must be a positive number [Hz]")
+    if not (math.isfinite(args.noise) and args.noise >= 0):
+        raise ValueError(f"--noise {args.noise!r} must be a number >= 0")
+    if not (math.isfinite(args.rise_time) and args.rise_time >= 0):
+        raise ValueError(f"--rise-time {args.rise_time!r} must be a number >= 0 [s]")
     if not out.parent.is_dir():
         raise ValueError(f"{out}: the folder {out.parent} does not exist")
     scenario = load_from_args(args)
@@ -500,6 +612,8 @@ def record_command(args) -> int:
         raise ValueError(f"--seed {args.seed} must be a non-negative integer")
     seed = scenario.encoder.seed if args.seed is None else args.seed
     ppr = scenario.encoder.ppr
+    e = scenario.encoder
+    line_offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, ppr)
     revolutions = scenario.simulation.carrier_revolutions
     truth_name = f"{out.name}.truth.json"
     truth_path = out.with_name(truth_name)
@@ -507,17 +621,18 @@ def record_command(args) -> int:
         edges = recorder_pulse_times(scenario, quiet=args.quiet)
     except SimulationError as error:  # UnstableOrbitError included
         raise CommandFailed(str(error)) from None
-    e = scenario.encoder
     with step("adding the encoder artefacts", quiet=args.quiet):
         try:
             recording = simulated_recording(
                 edges,
                 ppr,
-                counter_clock_Hz=e.counter_clock_Hz,
+                counter_clock_Hz=None if rate is not None else e.counter_clock_Hz,
                 line_error_rms_rad=e.line_error_rms_rad,
                 timing_jitter_s=e.timing_jitter_s,
                 ias_noise_rad_per_s=e.ias_noise_rad_per_s,
                 seed=seed,
+                line_pattern_seed=e.line_pattern_seed,
+                line_offsets=line_offsets,
                 source=f"planetias record {scenario.name}",
                 metadata={
                     "scenario": scenario.name,
@@ -526,10 +641,32 @@ def record_command(args) -> int:
                     "first_pulse_line": 2,  # see recorder_pulse_times
                 },
             )
+            sampled = None
+            if rate is not None:
+                sampled = sampled_form(
+                    recording,
+                    rate,
+                    kind=args.signal,
+                    noise=args.noise,
+                    rise_time=args.rise_time,
+                    seed=seed,
+                )
         except ValueError as error:
             raise ValueError(f"{scenario.source}: encoder: {error}") from None
-        truth = truth_document(scenario, seed, recording, out, revolutions)
-        data = recording_bytes(recording, fmt)
+        truth = truth_document(scenario, seed, recording, out, revolutions, fmt)
+        if sampled is not None:
+            truth["recording"]["sampled"] = {
+                "sample_rate_hz": rate,
+                "signal": args.signal,
+                "noise_fraction_of_amplitude": args.noise,
+                "rise_time_s": args.rise_time,
+                "start_time_s": sampled.start_time,
+                "samples": int(sampled.channels.shape[1]),
+                "channels": ["A", "B", "Z"],
+                "index_line": 0,
+                "counter": "none: the DAQ's samples replace the counter",
+            }
+        data = recording_bytes(recording, fmt, sampled)
     truth_existed = truth_path.exists()
     atomic_write_text(truth_path, json.dumps(truth, indent=2, allow_nan=False) + "\n")
     try:
@@ -541,9 +678,10 @@ def record_command(args) -> int:
     if args.json:
         emit_json({"written": [str(out), str(truth_path)], "truth": truth})
     elif not args.quiet:
+        form = "" if sampled is None else f", sampled at {rate:g} Hz ({args.signal})"
         print(
-            f"wrote {out} ({recording.n_pulses} pulses, {revolutions:g} carrier revolutions, "
-            f"{truth['condition']['label']}, seed {seed}) and {truth_path}"
+            f"wrote {out} ({recording.n_pulses} pulses{form}, {revolutions:g} carrier "
+            f"revolutions, {truth['condition']['label']}, seed {seed}) and {truth_path}"
         )
     return 0
 
@@ -663,7 +801,7 @@ def ias_command(args) -> int:
         raise ValueError(f"{out}: unknown IAS suffix {out.suffix or '(none)'!r}; use .npz or .csv")
     if not out.parent.is_dir():
         raise ValueError(f"{out}: the folder {out.parent} does not exist")
-    recording, ppr = read_for_command(args.recording, args.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, channel=args.channel)
     protect, scenario = _protect_orders(args, ppr)
     need, why = (3, "") if scenario is None else minimum_pulses(scenario_orders(scenario), ppr)
     with step("checking the pulse train", quiet=args.quiet):

@@ -76,6 +76,12 @@ class EncoderSettings:
         RMS white noise added to the IAS [rad/s].
     seed : int
         Seed of the random numbers of the artefacts [-].
+    line_pattern_seed : int
+        Seed of the line-spacing pattern alone [-]: a property of the disc, independent of
+        ``seed``, so recordings of one encoder share it.
+    line_error_file : str or None
+        File of the line errors [rad] (instead of ``line_error_rms_rad``), as resolved from the
+        scenario's folder.
     """
 
     ppr: int = 2500
@@ -84,6 +90,8 @@ class EncoderSettings:
     timing_jitter_s: float = 0.0
     ias_noise_rad_per_s: float = 0.0
     seed: int = 0
+    line_pattern_seed: int = 0
+    line_error_file: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.ppr, bool) or not isinstance(self.ppr, int) or self.ppr < 16:
@@ -95,8 +103,15 @@ class EncoderSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name}={value!r} must be a finite number >= 0")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"seed={self.seed!r} must be a non-negative integer")
+        for name in ("seed", "line_pattern_seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"{name}={value!r} must be a non-negative integer")
+        if self.line_error_file is not None and self.line_error_rms_rad > 0:
+            raise ValueError(
+                f"line_error_file={self.line_error_file!r} and line_error_rms_rad="
+                f"{self.line_error_rms_rad!r}: give one of them"
+            )
 
 
 @dataclass(frozen=True)
@@ -355,6 +370,8 @@ def _build(document: dict[str, Any], source: str, overrides: tuple[str, ...]) ->
         timing_jitter_s=si("encoder.timing_jitter_ns"),
         ias_noise_rad_per_s=si("encoder.ias_noise_rad_per_s"),
         seed=si("encoder.seed"),
+        line_pattern_seed=si("encoder.line_pattern_seed"),
+        line_error_file=_beside(si("encoder.line_error_file"), source),
     )
     name = document.get("name") or (Path(source).stem if source != "<dict>" else "scenario")
     return Scenario(
@@ -367,6 +384,13 @@ def _build(document: dict[str, Any], source: str, overrides: tuple[str, ...]) ->
         document=document,
         overrides=overrides,
     )
+
+
+def _beside(path: str | None, source: str) -> str | None:
+    """A path from the scenario file, resolved against its folder when relative."""
+    if path is None or os.path.isabs(path) or source == "<dict>":
+        return path
+    return str(Path(source).parent / path)
 
 
 # -- public API ----------------------------------------------------------------------------

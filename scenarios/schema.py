@@ -407,6 +407,20 @@ _TABLE: tuple[Key | Section, ...] = (
         doc="white noise added to the IAS",
     ),
     _integer("encoder.seed", ge=0, default=0, doc="seed of the artefacts' random numbers"),
+    _integer(
+        "encoder.line_pattern_seed",
+        ge=0,
+        default=0,
+        doc="seed of the line-spacing pattern alone: a property of the disc, shared by every "
+        "recording of this encoder whatever encoder.seed",
+    ),
+    Key(
+        "encoder.line_error_file",
+        "str",
+        nullable=True,
+        doc="file of the line errors [rad] (JSON line_errors_rad, or one value a line), "
+        "relative to the scenario; instead of line_error_urad_rms",
+    ),
 )
 
 KEYS: dict[str, Key] = {row.path: row for row in _TABLE if isinstance(row, Key)}

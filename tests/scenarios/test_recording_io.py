@@ -104,7 +104,13 @@ def test_csv_dialects(tmp_path):
             "seconds since start\n0.1\n",
             "line 1: 'seconds since start' is neither a number nor a header naming the unit",
         ),
-        ("index,time_s\n0,0.1\n", "(one timestamp a line, one column)"),
+        ("index,time_s\n0,0.1\n", "holds 1 pulse; at least 2 are needed"),
+        ("index,A\n0,0.1\n1,0.2\n", "line 1: columns index, A: none is named for edge times"),
+        (
+            "time_s,A\n0,0.1\n1e-3,0.2\n2e-3,0.3\n4e-3,0.4\n",
+            "line 5: column 'time_s' is not sampled at a constant rate (0.002 s",
+        ),
+        ("A,B\n0.1,0.2\n0.3\n", "line 3: not 2 numbers (A, B)"),
         ("ticks\n10\n20\n", "holds counter ticks but no clock_hz"),
         (
             "# clock_hz=1e6\n10\n20.5\n",
@@ -159,7 +165,7 @@ def _h5(build) -> bytes:
             _npz(pulse_times_s=[0.1, 0.3, 0.2]),
             "pulse_times_s[2]: 0.2 is not greater than the pulse before it (pulse_times_s[1]: 0.3)",
         ),
-        (_npz(pulse_times_s=[[0.1, 0.2]]), "pulse_times_s must be 1-D"),
+        (_npz(pulse_times_s=[[0.1, 0.2], [0.3, 0.4]]), "pulse_times_s must be 1-D"),
         (_npz(pulse_times_s=np.array(["a", "b"])), "pulse_times_s must hold numbers [s]"),
         (_npz(pulse_times_s=np.array([0.1, None])), "pulse_times_s cannot be read"),
         (_npz(ticks=[1, 2], clock_hz=[1e6, 2e6]), "clock_hz must be a scalar"),

@@ -1,0 +1,153 @@
+"""NPZ and HDF5 recordings: arrays of edge times or ticks, or sampled channels.
+
+NPZ (``numpy.savez``)
+    Array ``pulse_times_s``, or ``ticks`` with the scalar ``clock_hz``; optional scalar
+    ``ppr`` and string ``metadata_json``. Sampled channels: 1-D arrays (``A``, ``B``, ``Z``,
+    any name) with the scalar ``sample_rate_hz`` (and ``start_time_s``).
+HDF5 (h5py)
+    Dataset ``pulse_times_s`` or ``ticks`` at the root, with attributes ``clock_hz``
+    (needed for ticks), ``ppr`` and ``metadata_json`` (on the dataset or the root); sampled
+    channels as datasets with a ``sample_rate_hz`` attribute (on them or the root).
+"""
+
+from __future__ import annotations
+
+import io
+import zipfile
+import zlib
+from typing import Any
+
+import numpy as np
+
+from .read_channels import PROPERTY_NAMES, Channel, file_properties, recording_from_channels
+from .recording import Recording
+
+__all__ = ["read_hdf5", "read_npz", "recording_from_hdf5"]
+
+
+def _channels(arrays: dict[str, Any], shapes: dict[str, tuple], load, source: str, kind: str):
+    """Channels and properties of a container: known scalars are properties, the rest
+    channels (sampled when the file gives ``sample_rate_hz``)."""
+    scalars = {name: load(name) for name in arrays if name in PROPERTY_NAMES}
+    props = file_properties(scalars, source)
+    rate = props.get("sample_rate_hz")
+    start = props.get("start_time_s", 0.0)
+    channels = []
+    for name in arrays:
+        if name in PROPERTY_NAMES:
+            continue
+        size = int(np.prod(shapes[name], dtype=np.float64)) if shapes[name] is not None else None
+        sampled = rate if name.lower() not in ("pulse_times_s", "ticks") else None
+        channels.append(
+            Channel(
+                name,
+                lambda name=name: load(name),
+                length=size,
+                sample_rate=sampled,
+                start_time=start,
+            )
+        )
+    return channels, props
+
+
+def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
+    """An NPZ recording from its bytes (module docstring)."""
+    try:
+        archive = np.load(io.BytesIO(data), allow_pickle=False)
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as error:
+        raise ValueError(f"{source}: truncated or corrupt NPZ (zip) archive ({error})") from None
+    with archive:
+
+        def load(name: str):
+            try:
+                return archive[name]
+            except ValueError as error:  # object arrays need pickle: refused
+                message = " ".join(str(error).split())
+                raise ValueError(f"{source}: {name} cannot be read ({message})") from None
+            except (zipfile.BadZipFile, EOFError, OSError, zlib.error, KeyError) as error:
+                raise ValueError(
+                    f"{source}: truncated or corrupt NPZ (zip) archive: {name} ({error})"
+                ) from None
+
+        shapes = {name: _npz_shape(archive, name) for name in archive.files}
+        channels, props = _channels(
+            dict.fromkeys(archive.files), shapes, load, source, "an NPZ archive"
+        )
+        return recording_from_channels(
+            channels, source, "an NPZ archive", selection=channel, properties=props
+        )
+
+
+def _npz_shape(archive, name: str):
+    """Shape of an NPZ member from its header, before reading it (None if unreadable)."""
+    try:
+        with archive.zip.open(f"{name}.npy") as member:
+            version = np.lib.format.read_magic(member)
+            reader = (
+                np.lib.format.read_array_header_1_0
+                if version == (1, 0)
+                else np.lib.format.read_array_header_2_0
+            )
+            shape, _, _ = reader(member)
+    except Exception:
+        return None
+    return shape
+
+
+def read_hdf5(data: bytes, source: str, channel: str | None = None) -> Recording:
+    """An HDF5 recording from its bytes (module docstring); also MATLAB v7.3 files."""
+    import h5py
+
+    try:
+        handle = h5py.File(io.BytesIO(data), "r")
+    except (OSError, ValueError) as error:
+        message = " ".join(str(error).split())
+        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({message})") from None
+    with handle:
+        return recording_from_hdf5(handle, source, "an HDF5 file", channel)
+
+
+def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> Recording:
+    """The recording in an open h5py file: root datasets are channels, attributes (of the
+    root and of the edge or sampled datasets) and scalar datasets are properties."""
+    import h5py
+
+    def message(error) -> str:
+        return " ".join(str(error).split())
+
+    try:
+        items = [(key, item) for key, item in handle.items() if isinstance(item, h5py.Dataset)]
+        attrs: dict[str, Any] = {}
+        for _, item in items:
+            attrs.update({k: v for k, v in item.attrs.items() if k in PROPERTY_NAMES})
+        attrs.update({k: v for k, v in handle.attrs.items() if k in PROPERTY_NAMES})
+        shapes = {key: item.shape for key, item in items}
+    except (OSError, ValueError, RuntimeError, KeyError) as error:
+        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({message(error)})") from None
+    datasets = dict(items)
+    for key, _ in items:
+        if key in PROPERTY_NAMES and key not in attrs:
+            attrs[key] = None  # read below, as a scalar dataset
+
+    def load(name: str):
+        if name in attrs and attrs[name] is not None:
+            return np.asarray(attrs[name])
+        try:
+            value = datasets[name][()]
+        except (OSError, ValueError, RuntimeError, TypeError) as error:
+            raise ValueError(
+                f"{source}: truncated or corrupt HDF5 file: {name} ({message(error)})"
+            ) from None
+        if isinstance(value, bytes):
+            return np.asarray(value.decode("utf-8", "replace"))
+        value = np.asarray(value)
+        if datasets[name].attrs.get("MATLAB_class") in (b"char", "char"):  # MATLAB 7.3 text
+            return np.asarray("".join(map(chr, value.ravel().astype(np.uint32) % 0x110000)))
+        if value.dtype.kind == "O":
+            raise ValueError(f"{source}: {name} cannot be read (dtype {value.dtype})")
+        return value
+
+    names = dict.fromkeys([*datasets, *(k for k in attrs if attrs[k] is not None)])
+    shapes.update({k: () for k in attrs if k not in shapes})
+    channels, props = _channels(names, shapes, load, source, kind)
+    return recording_from_channels(channels, source, kind, selection=channel, properties=props)

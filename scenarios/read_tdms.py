@@ -1,0 +1,95 @@
+"""NI TDMS recordings (LabVIEW, DAQmx logging) through npTDMS.
+
+Each channel of each group is a channel, named ``channel`` (or ``group/channel`` when two
+groups share a name). A channel holds, by what the file says about it:
+
+* a sampled signal when it has the waveform properties ``wf_increment`` [s] (and
+  ``wf_start_offset`` [s]) or a ``sample_rate_hz`` property: the encoder's TTL or analog A,
+  B, Z channels as DAQmx logs them;
+* counter ticks when it is named ``ticks`` or holds integers, with a ``clock_hz`` property
+  (of the channel, its group or the file);
+* edge times [s] otherwise (``pulse_times_s``).
+
+``ppr`` and ``metadata_json`` may be properties of the channel, group or file.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+
+from .read_channels import PROPERTY_NAMES, Channel, file_properties, recording_from_channels
+from .recording import Recording
+
+__all__ = ["TDMS_SIGNATURE", "read_tdms"]
+
+TDMS_SIGNATURE = b"TDSm"
+_KIND = "a TDMS file"
+
+
+def _one_line(error: BaseException) -> str:
+    return f"{type(error).__name__}: {' '.join(str(error).split())}"[:200]
+
+
+def read_tdms(data: bytes, source: str, channel: str | None = None) -> Recording:
+    """A TDMS recording from its bytes (module docstring)."""
+    from nptdms import TdmsFile
+
+    try:
+        tdms = TdmsFile.open(io.BytesIO(data))  # metadata only: lengths are checked first
+        listing = [(g, c) for g in tdms.groups() for c in g.channels()]
+        counts: dict[str, int] = {}
+        for _, c in listing:
+            counts[c.name] = counts.get(c.name, 0) + 1
+        scalars = {k: v for k, v in tdms.properties.items() if k in PROPERTY_NAMES}
+        channels = []
+        for group, item in listing:
+            props = {**group.properties, **item.properties}
+            scalars.update({k: v for k, v in props.items() if k in PROPERTY_NAMES})
+            name = item.name if counts[item.name] == 1 else f"{group.name}/{item.name}"
+            rate, start = None, 0.0
+            if "wf_increment" in props:
+                step = float(props["wf_increment"])
+                rate = 1.0 / step if math.isfinite(step) and step > 0 else float("nan")
+                start = float(props.get("wf_start_offset", 0.0))
+            elif "sample_rate_hz" in props:
+                rate = float(props["sample_rate_hz"])
+                start = float(props.get("start_time_s", 0.0))
+            channels.append(
+                Channel(
+                    name,
+                    lambda item=item: _values(item, source),
+                    length=len(item),
+                    sample_rate=rate,
+                    start_time=start,
+                )
+            )
+    except ValueError as error:
+        if str(error).startswith(source):
+            raise
+        raise ValueError(f"{source}: truncated or corrupt TDMS file ({_one_line(error)})") from None
+    except Exception as error:
+        raise ValueError(f"{source}: truncated or corrupt TDMS file ({_one_line(error)})") from None
+    scalars.pop("sample_rate_hz", None)
+    scalars.pop("start_time_s", None)
+    properties = file_properties(scalars, source)
+    return recording_from_channels(
+        channels, source, _KIND, selection=channel, properties=properties
+    )
+
+
+def _values(item, source: str) -> np.ndarray:
+    try:
+        values = item[:]
+    except Exception as error:
+        raise ValueError(
+            f"{source}: truncated or corrupt TDMS file: channel {item.name!r} ({_one_line(error)})"
+        ) from None
+    values = np.asarray(values)
+    if values.dtype.kind in "OUSMm":
+        raise ValueError(
+            f"{source}: channel {item.name!r} holds {values.dtype} values, not numbers"
+        )
+    return values
