@@ -102,7 +102,9 @@ class Recording:
 
 
 # -- validation -------------------------------------------------------------------------------
-def _check_timestamps(values: np.ndarray, source: str, where, raw=None) -> None:
+def _check_timestamps(
+    values: np.ndarray, source: str, where, raw=None, latest: float = LONGEST_RECORD_S
+) -> None:
     """Finite, non-negative, strictly increasing, at least 2; ``where(k)`` names entry k."""
 
     def shown(k: int) -> str:
@@ -123,7 +125,7 @@ def _check_timestamps(values: np.ndarray, source: str, where, raw=None) -> None:
         )
     if values.size < 2:
         raise ValueError(f"{source}: holds {values.size} pulse; at least 2 are needed")
-    late = values > LONGEST_RECORD_S
+    late = values > latest
     if late.any():
         k = int(np.argmax(late))
         raise ValueError(
@@ -199,7 +201,9 @@ def _assemble(
                 "[Hz] is needed to turn them into seconds (a '# clock_hz=...' line in a CSV, "
                 "clock_hz in an NPZ or HDF5 file)"
             )
-        _check_timestamps(values.astype(np.float64), source, where, raw)
+        _check_timestamps(
+            values.astype(np.float64), source, where, raw, latest=LONGEST_RECORD_S * clock
+        )
         return Recording(
             pulse_times=values / clock,
             ppr=ppr,
