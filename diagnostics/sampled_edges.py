@@ -384,7 +384,8 @@ def quadrature_edges(
     fs : float
         Sample rate [Hz].
     index : array_like, shape (n,), optional
-        The index (Z) channel: one pulse per revolution.
+        The index (Z) channel: one pulse per revolution (a flat one, of a record shorter
+        than a revolution, has none).
     ppr : int, optional
         Lines per revolution: ``first_line`` is taken modulo it.
     threshold, hysteresis : float, optional
@@ -424,7 +425,12 @@ def quadrature_edges(
         z = np.asarray(index)
         if z.shape != a.shape:
             raise ValueError(f"index must have the shape of a {a.shape}, got {z.shape}")
-        index_times = rising_edges(z, fs, threshold=threshold, hysteresis=hysteresis)
+        flat = z.size == 0 or np.ptp(z) == 0  # no index pulse in a short record
+        index_times = (
+            np.zeros(0)
+            if flat and threshold is None
+            else rising_edges(z, fs, threshold=threshold, hysteresis=hysteresis)
+        )
         if index_times.size and times.size:
             # the line at the index: the first crossing at or after the index pulse
             before = int(np.searchsorted(times, index_times[0]))

@@ -314,7 +314,7 @@ def _sampled(a: Channel, b, z, source, ppr, metadata) -> Recording:
             if y is None:
                 edges = rising_edges(x, fs)
                 direction = 1
-                if zi is not None:
+                if zi is not None and np.ptp(zi) > 0:
                     index = rising_edges(zi, fs)
                     before = int(np.searchsorted(edges, index[0])) if index.size else None
                     first_line = None if before is None else -before

@@ -15,13 +15,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LONGEST_RECORD_S", "MOST_VALUES", "Recording"]
+__all__ = ["LONGEST_RECORD_S", "MOST_LINES", "MOST_VALUES", "Recording"]
 
 #: Latest timestamp accepted [s] (317 years: Unix time fits; 1e300 does not).
 LONGEST_RECORD_S = 1e10
 
 #: Most values read from one array or channel of a file (2 GB of float64).
 MOST_VALUES = 2**28
+
+#: Most lines per revolution accepted (per-line arrays of the IAS tools are this long).
+MOST_LINES = 2**24
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,7 +63,9 @@ class Recording:
         _check_timestamps(times, self.source, lambda k: f"pulse_times[{k}]")
         object.__setattr__(self, "pulse_times", times)
         if self.ppr is not None and (
-            isinstance(self.ppr, bool) or int(self.ppr) != self.ppr or self.ppr < 1
+            isinstance(self.ppr, bool)
+            or int(self.ppr) != self.ppr
+            or not 1 <= self.ppr <= MOST_LINES
         ):
             raise ValueError(f"{self.source}: ppr={self.ppr!r} must be a positive integer")
         if (self.ticks is None) != (self.clock_frequency is None):
@@ -179,6 +184,11 @@ def _positive_ppr(value: Any, source: str, where: str) -> int:
         raise ValueError(f"{source}: {where}: ppr={value!r} is not a whole number") from None
     if not (math.isfinite(number) and number == int(number) and number >= 1):
         raise ValueError(f"{source}: {where}: ppr={value!r} must be a positive whole number")
+    if number > MOST_LINES:
+        raise ValueError(
+            f"{source}: {where}: ppr={value!r} is more lines than any encoder has (at most "
+            f"{MOST_LINES})"
+        )
     return int(number)
 
 

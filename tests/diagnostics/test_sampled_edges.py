@@ -95,6 +95,8 @@ def test_quadrature_counts_with_direction_and_index_fixes_the_line():
     assert q.index_times.size == 2  # at edges 700 and 3200 of 5501
     np.testing.assert_allclose(q.index_times + t0, edges[[700, 3200]] - 0.25 / (PPR * 3), atol=4e-6)
     # backwards: the same channels reversed in time count down
+    flat = quadrature_edges(*channels[:2], FS, index=np.zeros_like(channels[2]), ppr=PPR)
+    assert flat.index_times.size == 0 and flat.first_line is None  # shorter than a turn
     back = quadrature_edges(channels[0][::-1], channels[1][::-1], FS)
     assert (back.direction == -1).all() and back.count[-1] == -edges.size
 
