@@ -59,12 +59,15 @@ def register(subparsers: Any) -> None:
         subparsers,
         "record",
         record_command,
-        help="simulate a scenario and write its encoder recording (CSV, NPZ or HDF5)",
+        help="simulate a scenario and write its encoder recording (CSV, NPZ, HDF5, MAT, TDMS, WAV)",
         description="Simulate SCENARIO and write the carrier encoder's rising-edge times, with "
         "the scenario's encoder artefacts (line-spacing error, timing jitter, IAS noise, "
-        "counter quantization; seeded), to FILE in the format of its suffix (.csv, .npz, .h5, "
-        ".hdf5), and FILE.truth.json beside it with the simulated condition, operating point, "
-        "encoder settings and seed. A record of R carrier revolutions holds R*PPR + 1 pulses.",
+        "counter quantization; seeded), to FILE in the format of --format or of its suffix "
+        "(.csv, .npz, .h5, .hdf5, .mat, .tdms, .wav), and FILE.truth.json beside it with the "
+        "simulated condition, operating point, encoder settings and seed. A record of R carrier "
+        "revolutions holds R*PPR + 1 pulses. With --sample-rate (always for .wav) the file "
+        "holds the encoder's A, B and Z channels as a DAQ would have sampled them (the index Z "
+        "at line 0) instead of the edge times.",
     )
     parser.add_argument("--out", metavar="FILE", required=True, help="recording to write")
     parser.add_argument(
@@ -114,7 +117,8 @@ def register(subparsers: Any) -> None:
         ias_command,
         scenario=False,
         help="turn an encoder recording into IAS, with a pulse-train quality report",
-        description="Read RECORDING (CSV, NPZ or HDF5, recognised from its content), report "
+        description="Read RECORDING (CSV, NPZ, HDF5, MATLAB, TDMS or WAV, recognised from its "
+        "content; edge times, counter ticks or sampled channels, see --channel), report "
         "missing and doubled pulses, gaps, speed drift and the pulses per revolution found "
         "(on stderr and in the output), and write the carrier IAS on the equal-angle grid by "
         "the elapsed-time method to FILE (.npz: carrier_angle_rad, time_s, ias_rad_per_s, "

@@ -13,8 +13,6 @@ HDF5 (h5py)
 from __future__ import annotations
 
 import io
-import zipfile
-import zlib
 from typing import Any
 
 import numpy as np
@@ -23,6 +21,10 @@ from .read_channels import PROPERTY_NAMES, Channel, file_properties, recording_f
 from .recording import Recording
 
 __all__ = ["read_hdf5", "read_npz", "recording_from_hdf5"]
+
+
+def _one_line(error: BaseException) -> str:
+    return f"{type(error).__name__}: {' '.join(str(error).split())}"[:200]
 
 
 def _channels(arrays: dict[str, Any], shapes: dict[str, tuple], load, source: str, kind: str):
@@ -54,8 +56,10 @@ def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
     """An NPZ recording from its bytes (module docstring)."""
     try:
         archive = np.load(io.BytesIO(data), allow_pickle=False)
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as error:
-        raise ValueError(f"{source}: truncated or corrupt NPZ (zip) archive ({error})") from None
+    except Exception as error:
+        raise ValueError(
+            f"{source}: truncated or corrupt NPZ (zip) archive ({_one_line(error)})"
+        ) from None
     with archive:
 
         def load(name: str):
@@ -64,9 +68,9 @@ def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
             except ValueError as error:  # object arrays need pickle: refused
                 message = " ".join(str(error).split())
                 raise ValueError(f"{source}: {name} cannot be read ({message})") from None
-            except (zipfile.BadZipFile, EOFError, OSError, zlib.error, KeyError) as error:
+            except Exception as error:
                 raise ValueError(
-                    f"{source}: truncated or corrupt NPZ (zip) archive: {name} ({error})"
+                    f"{source}: truncated or corrupt NPZ (zip) archive: {name} ({_one_line(error)})"
                 ) from None
 
         shapes = {name: _npz_shape(archive, name) for name in archive.files}

@@ -9,7 +9,9 @@ any name) with ``sample_rate_hz`` (and ``start_time_s``); optional ``ppr`` and t
 from __future__ import annotations
 
 import io
+import struct
 import warnings
+import zlib
 
 import numpy as np
 
@@ -28,6 +30,67 @@ def _one_line(error: BaseException) -> str:
     return f"{type(error).__name__}: {' '.join(str(error).split())}"[:200]
 
 
+#: MAT v5 data types (mi*) that may tag a data element; scipy's reader indexes a table by the
+#: tag, and an unknown one read from a damaged file crashed the interpreter (scipy 1.17.1).
+_MI_ITEMSIZE = {1: 1, 2: 1, 3: 2, 4: 2, 5: 4, 6: 4, 7: 4, 9: 8, 12: 8, 13: 8, 16: 1, 17: 2, 18: 4}
+_MI_MATRIX, _MI_COMPRESSED = 14, 15
+_MOST_INFLATED = 2**31
+
+
+def _check_mat5(data: bytes, source: str) -> None:
+    """Walk the data elements of a MAT v5 file and refuse a damaged one before scipy reads it:
+    every tag a known type, every size inside its parent, compressed elements inflating to a
+    bounded, well-formed body, byte order ``IM`` (little-endian) or ``MI``."""
+    if len(data) < 128:
+        raise ValueError(f"{source}: truncated MATLAB file ({len(data)} bytes, header is 128)")
+    order = data[126:128]
+    if order not in (b"IM", b"MI"):
+        raise ValueError(f"{source}: corrupt MATLAB file (byte order mark {order!r})")
+    endian = "<" if order == b"IM" else ">"
+
+    def walk(body: bytes, start: int, end: int, depth: int, where: str) -> None:
+        pos = start
+        while pos < end:
+            if end - pos < 8:
+                raise ValueError(f"{where}: a data element is cut at byte {pos}")
+            kind, size = struct.unpack(endian + "II", body[pos : pos + 8])
+            if kind >> 16:  # small data element: size and type in the first word
+                small_size, kind = kind >> 16, kind & 0xFFFF
+                if kind not in _MI_ITEMSIZE or small_size > 4:
+                    raise ValueError(f"{where}: byte {pos}: bad small data element")
+                pos += 8
+                continue
+            if size > end - pos - 8:
+                raise ValueError(f"{where}: byte {pos}: element of {size} bytes runs past the end")
+            if kind == _MI_MATRIX:
+                if depth > 16:
+                    raise ValueError(f"{where}: byte {pos}: arrays nested too deep")
+                walk(body, pos + 8, pos + 8 + size, depth + 1, where)
+            elif kind == _MI_COMPRESSED:
+                if depth:
+                    raise ValueError(f"{where}: byte {pos}: compressed element inside an array")
+                try:
+                    inflater = zlib.decompressobj()
+                    inner = inflater.decompress(body[pos + 8 : pos + 8 + size], _MOST_INFLATED)
+                except zlib.error as error:
+                    raise ValueError(
+                        f"{where}: byte {pos}: bad compressed element ({error})"
+                    ) from None
+                if inflater.unconsumed_tail:
+                    raise ValueError(f"{where}: byte {pos}: compressed element inflates too far")
+                walk(inner, 0, len(inner), depth, f"{where} (compressed element at {pos})")
+            elif kind not in _MI_ITEMSIZE:
+                raise ValueError(f"{where}: byte {pos}: unknown data type {kind}")
+            elif depth == 0:
+                raise ValueError(f"{where}: byte {pos}: a bare data element outside an array")
+            pos += 8 + size + (-size % 8 if depth or kind != _MI_COMPRESSED else 0)
+
+    try:
+        walk(data, 128, len(data), 0, "corrupt MATLAB file")
+    except ValueError as error:
+        raise ValueError(f"{source}: {error}") from None
+
+
 def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
     """A MATLAB recording from its bytes (module docstring)."""
     if data.startswith(MAT73_SIGNATURE):
@@ -43,6 +106,7 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
             return recording_from_hdf5(handle, source, _KIND, channel)
     import scipy.io
 
+    _check_mat5(data, source)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

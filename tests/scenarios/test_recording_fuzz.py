@@ -212,7 +212,7 @@ def _container(fmt, channels, props, meta, rate) -> bytes:
             data = data.astype(np.float32)
         if data.dtype == np.int64:
             data = data.astype(np.int32)
-        scipy.io.wavfile.write(buffer, int(min(rate, 2**32 - 1)), data.reshape(data.shape[0], -1))
+        scipy.io.wavfile.write(buffer, int(min(rate, 2**22)), data.reshape(data.shape[0], -1))
         if meta is not None:
             text = json.dumps({"ppr": props.get("ppr"), "metadata": meta}, default=str).encode()
             text += b"\x00" * (1 + (len(text) + 1) % 2)
