@@ -104,9 +104,8 @@ def read_hdf5(data: bytes, source: str, channel: str | None = None) -> Recording
 
     try:
         handle = h5py.File(io.BytesIO(data), "r")
-    except (OSError, ValueError) as error:
-        message = " ".join(str(error).split())
-        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({message})") from None
+    except Exception as error:
+        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({_one_line(error)})") from None
     with handle:
         return recording_from_hdf5(handle, source, "an HDF5 file", channel)
 
@@ -116,9 +115,6 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
     root and of the edge or sampled datasets) and scalar datasets are properties."""
     import h5py
 
-    def message(error) -> str:
-        return " ".join(str(error).split())
-
     try:
         items = [(key, item) for key, item in handle.items() if isinstance(item, h5py.Dataset)]
         attrs: dict[str, Any] = {}
@@ -126,8 +122,8 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
             attrs.update({k: v for k, v in item.attrs.items() if k in PROPERTY_NAMES})
         attrs.update({k: v for k, v in handle.attrs.items() if k in PROPERTY_NAMES})
         shapes = {key: item.shape for key, item in items}
-    except (OSError, ValueError, RuntimeError, KeyError) as error:
-        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({message(error)})") from None
+    except Exception as error:
+        raise ValueError(f"{source}: truncated or corrupt HDF5 file ({_one_line(error)})") from None
     datasets = dict(items)
     for key, _ in items:
         if key in PROPERTY_NAMES and key not in attrs:
@@ -138,14 +134,15 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
             return np.asarray(attrs[name])
         try:
             value = datasets[name][()]
-        except (OSError, ValueError, RuntimeError, TypeError) as error:
+            matlab_class = datasets[name].attrs.get("MATLAB_class")
+        except Exception as error:
             raise ValueError(
-                f"{source}: truncated or corrupt HDF5 file: {name} ({message(error)})"
+                f"{source}: truncated or corrupt HDF5 file: {name} ({_one_line(error)})"
             ) from None
         if isinstance(value, bytes):
             return np.asarray(value.decode("utf-8", "replace"))
         value = np.asarray(value)
-        if datasets[name].attrs.get("MATLAB_class") in (b"char", "char"):  # MATLAB 7.3 text
+        if isinstance(matlab_class, (bytes, str)) and matlab_class in (b"char", "char"):
             return np.asarray("".join(map(chr, value.ravel().astype(np.uint32) % 0x110000)))
         if value.dtype.kind == "O":
             raise ValueError(f"{source}: {name} cannot be read (dtype {value.dtype})")

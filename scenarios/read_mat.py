@@ -98,7 +98,7 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
 
         try:
             handle = h5py.File(io.BytesIO(data), "r")
-        except (OSError, ValueError) as error:
+        except Exception as error:
             raise ValueError(
                 f"{source}: truncated or corrupt MATLAB 7.3 (HDF5) file ({_one_line(error)})"
             ) from None
