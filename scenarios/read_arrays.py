@@ -116,7 +116,11 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
     import h5py
 
     try:
-        items = [(key, item) for key, item in handle.items() if isinstance(item, h5py.Dataset)]
+        items = [
+            (key if isinstance(key, str) else bytes(key).decode("utf-8", "replace"), item)
+            for key, item in handle.items()
+            if isinstance(item, h5py.Dataset)
+        ]
         attrs: dict[str, Any] = {}
         for _, item in items:
             attrs.update({k: v for k, v in item.attrs.items() if k in PROPERTY_NAMES})

@@ -56,7 +56,12 @@ def _parse_comment(body: str, line_no: int, source: str, settings: dict) -> None
 
 
 def _number(text: str, ticks: bool) -> float | int:
-    return int(text) if ticks else float(text)
+    if not ticks:
+        return float(text)
+    value = int(text)
+    if not -(2**63) <= value < 2**63:
+        raise OverflowError(f"{text} does not fit a 64-bit counter")
+    return value
 
 
 def read_text(data: bytes, source: str, channel: str | None = None) -> Recording:
