@@ -67,10 +67,11 @@ def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
                 return archive[name]
             except ValueError as error:  # object arrays need pickle: refused
                 message = " ".join(str(error).split())
-                raise ValueError(f"{source}: {name} cannot be read ({message})") from None
+                raise ValueError(f"{source}: {name!r} cannot be read ({message})") from None
             except Exception as error:
                 raise ValueError(
-                    f"{source}: truncated or corrupt NPZ (zip) archive: {name} ({_one_line(error)})"
+                    f"{source}: truncated or corrupt NPZ (zip) archive: {name!r} "
+                    f"({_one_line(error)})"
                 ) from None
 
         shapes = {name: _npz_shape(archive, name) for name in archive.files}
@@ -141,7 +142,7 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
             matlab_class = datasets[name].attrs.get("MATLAB_class")
         except Exception as error:
             raise ValueError(
-                f"{source}: truncated or corrupt HDF5 file: {name} ({_one_line(error)})"
+                f"{source}: truncated or corrupt HDF5 file: {name!r} ({_one_line(error)})"
             ) from None
         if isinstance(value, bytes):
             return np.asarray(value.decode("utf-8", "replace"))
@@ -149,7 +150,7 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
         if isinstance(matlab_class, (bytes, str)) and matlab_class in (b"char", "char"):
             return np.asarray("".join(map(chr, value.ravel().astype(np.uint32) % 0x110000)))
         if value.dtype.kind == "O":
-            raise ValueError(f"{source}: {name} cannot be read (dtype {value.dtype})")
+            raise ValueError(f"{source}: {name!r} cannot be read (dtype {value.dtype})")
         return value
 
     names = dict.fromkeys([*datasets, *(k for k in attrs if attrs[k] is not None)])

@@ -72,6 +72,9 @@ class Channel:
     start_time: float = 0.0
     where: Callable[[int], str] | None = field(default=None, compare=False)
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", printable(self.name))  # it goes into messages
+
 
 def file_properties(scalars: dict[str, Any], source: str) -> dict[str, Any]:
     """``ppr``, ``clock_hz``, ``metadata`` (dict), ``sample_rate_hz`` and ``start_time_s`` from
@@ -132,8 +135,13 @@ def _parse_selection(selection: str, channels: list[Channel], source: str) -> li
     return picked
 
 
+def printable(name: str) -> str:
+    """A name from a file, safe in a one-line message (control characters as ``?``)."""
+    return "".join(ch if ch.isprintable() else "?" for ch in str(name))[:80]
+
+
 def _names(channels: list[Channel]) -> str:
-    shown = ", ".join(f"{k}: {c.name}" for k, c in enumerate(channels[:12]))
+    shown = ", ".join(f"{k}: {printable(c.name)}" for k, c in enumerate(channels[:12]))
     more = f", ... ({len(channels)} in all)" if len(channels) > 12 else ""
     return (shown + more) or "no channels"
 
@@ -151,7 +159,7 @@ def _default(channels: list[Channel], source: str, kind: str) -> list[Channel | 
         return [by_name["a"], by_name["b"], by_name.get("z")]
     if len(sampled) == 1:
         return sampled
-    shown = ", ".join(sorted(c.name for c in channels)) or "nothing"
+    shown = ", ".join(sorted(printable(c.name) for c in channels)) or "nothing"
     raise ValueError(
         f"{source}: {kind} without 'pulse_times_s' or 'ticks' (it holds {shown}): choose a "
         "channel with --channel NAME|INDEX"

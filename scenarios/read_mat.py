@@ -130,13 +130,13 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
                     f"{source}: truncated or corrupt MATLAB file ({_one_line(error)})"
                 ) from None
         if name not in loaded:
-            raise ValueError(f"{source}: truncated or corrupt MATLAB file: {name} is missing")
+            raise ValueError(f"{source}: truncated or corrupt MATLAB file: {name!r} is missing")
         value = np.asarray(loaded[name])
         if classes.get(name) == "char":
             return np.asarray("".join(np.ravel(value).astype(str)))
         if value.dtype.kind in "OV":
             raise ValueError(
-                f"{source}: {name} is a MATLAB {classes.get(name)}, not a numeric array"
+                f"{source}: {name!r} is a MATLAB {classes.get(name)}, not a numeric array"
             )
         return value.squeeze() if value.ndim > 1 else value
 

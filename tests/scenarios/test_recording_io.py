@@ -167,7 +167,7 @@ def _h5(build) -> bytes:
         ),
         (_npz(pulse_times_s=[[0.1, 0.2], [0.3, 0.4]]), "pulse_times_s must be 1-D"),
         (_npz(pulse_times_s=np.array(["a", "b"])), "pulse_times_s must hold numbers [s]"),
-        (_npz(pulse_times_s=np.array([0.1, None])), "pulse_times_s cannot be read"),
+        (_npz(pulse_times_s=np.array([0.1, None])), "'pulse_times_s' cannot be read"),
         (_npz(ticks=[1, 2], clock_hz=[1e6, 2e6]), "clock_hz must be a scalar"),
         (_npz(ticks=[1.0, 2.5], clock_hz=1e6), "ticks[1]: 2.5 is not an integer tick count"),
         (_npz(ticks=[1, 2]), "holds counter ticks but no clock_hz"),
