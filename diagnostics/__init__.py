@@ -8,13 +8,16 @@ Signals are sampled at equal angles of the reference shaft (the carrier for the 
 from .analysis import AbnormalAnalysis, analyze_abnormal
 from .encoder import EncoderIAS, ias_from_pulse_times, ias_quantization_bound, quantize_pulse_times
 from .encoder_artefacts import add_encoder_artefacts
+from .encoder_signals import encoder_channels
 from .envelope import analytic_signal, envelope, envelope_order_spectrum
 from .exact_orders import OrderAmplitudes, amplitudes_at_orders, commensurate_length, fit_sinusoids
 from .indicators import fm0, fm4, m6a, m8a, na4, pearson_kurtosis
 from .line_spacing import LineSpacingError, estimate_line_spacing_error, remove_line_spacing_error
+from .noise_by_kind import NoiseByKind, noise_by_kind
 from .order_spectrum import WINDOWS, OrderSpectrum, bin_offsets, order_spectrum
 from .pulse_quality import PulseTrainReport, check_pulse_train
 from .reconstruction import AbnormalReconstruction, abnormal_order_sequence, reconstruct_abnormal
+from .sampled_edges import QuadratureEdges, quadrature_edges, rising_edges, threshold_crossings
 from .sideband import SidebandEnergyRatio, sideband_energy_ratio, sideband_orders
 from .synchronous_average import (
     SynchronousAverage,
@@ -32,9 +35,11 @@ __all__ = [
     "AbnormalReconstruction",
     "EncoderIAS",
     "LineSpacingError",
+    "NoiseByKind",
     "OrderAmplitudes",
     "OrderSpectrum",
     "PulseTrainReport",
+    "QuadratureEdges",
     "SidebandEnergyRatio",
     "SynchronousAverage",
     "Verdict",
@@ -48,6 +53,7 @@ __all__ = [
     "classify_condition",
     "commensurate_length",
     "difference_signal",
+    "encoder_channels",
     "envelope",
     "envelope_order_spectrum",
     "estimate_line_spacing_error",
@@ -59,14 +65,18 @@ __all__ = [
     "m6a",
     "m8a",
     "na4",
+    "noise_by_kind",
     "order_spectrum",
     "pearson_kurtosis",
+    "quadrature_edges",
     "quantize_pulse_times",
     "reconstruct_abnormal",
     "regular_signal",
     "remove_line_spacing_error",
     "residual_signal",
+    "rising_edges",
     "sideband_energy_ratio",
     "sideband_orders",
     "synchronous_average",
+    "threshold_crossings",
 ]

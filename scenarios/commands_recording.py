@@ -768,6 +768,29 @@ def scenario_orders(scenario):
     return characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
 
 
+def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dict | None:
+    """The IAS noise by kind (white, fixed in angle, drift) of a processed recording, said on
+    stderr unless quiet; None for fewer than two revolutions."""
+    from planetias.diagnostics import noise_by_kind
+
+    values, clock = processed.recording.counter_values
+    train = processed.report.times if processed.report.repaired else values
+    if len(train) < 2 * processed.ppr + 1:
+        return None
+    noise = noise_by_kind(train, processed.ppr, clock_hz=clock, protect_orders=protect_orders)
+    if not quiet:
+        kept = " (gear orders left out)" if len(protect_orders) else ""
+        print(
+            f"  noise by kind over {noise.n_revolutions} revolutions: white "
+            f"{noise.white_rms:.3g} rad/s rms per interval ({noise.white_rms_averaged:.3g} in "
+            f"the average, falls with more revolutions), fixed in angle "
+            f"{noise.pattern_rms:.3g} rad/s rms{kept} (does not fall: line-spacing error), "
+            f"drift {noise.drift_percent:+.3g} %",
+            file=sys.stderr,
+        )
+    return noise.to_dict()
+
+
 def ias_bytes(processed: ProcessedPulses, fmt: str, report: dict) -> bytes:
     """The ``ias`` output file: NPZ arrays or CSV columns, with the report as JSON."""
     import numpy as np
@@ -820,6 +843,7 @@ def ias_command(args) -> int:
         )
     say_report(processed, args.quiet)
     report = processed.report_dict()
+    report["noise_by_kind"] = noise_report(processed, protect, args.quiet)
     atomic_write_bytes(out, ias_bytes(processed, fmt, report))
     if args.json:
         emit_json({"written": str(out), "samples": int(processed.ias.speed.size), **report})

@@ -218,3 +218,21 @@ def test_the_line_pattern_from_a_file(tmp_path, fake_simulation):
     document["encoder"]["line_error_urad_rms"] = 5
     scenario.write_text(yaml.safe_dump(document))
     assert main(["record", str(scenario), "--out", str(out), "-q"]) == 2
+
+
+def test_ias_reports_the_noise_by_kind(tmp_path, fake_simulation, capsys):
+    settings = [
+        "--set", "simulation.carrier_revolutions=3",
+        "--set", "encoder.line_error_urad_rms=20",
+        "--set", "encoder.timing_jitter_ns=5",
+    ]  # fmt: skip
+    path = record(tmp_path, "r.npz", *settings)
+    out = tmp_path / "ias.npz"
+    assert main(["ias", str(path), "--out", str(out), "--protect-orders", "12", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)["noise_by_kind"]
+    # an interval spans the difference of two line errors: sqrt(2) 20 urad of its 2.5 mrad,
+    # 0.21 rad/s of IAS at 3 rev/s; 5 ns of jitter (twice, too) 1e-3 rad/s
+    expected = CARRIER_SPEED * math.sqrt(2) * 20e-6 / (2 * math.pi / PPR)
+    assert report["pattern_rms_rad_per_s"] == pytest.approx(expected, rel=0.05)
+    assert report["white_rms_rad_per_s"] == pytest.approx(1e-3, rel=0.1)
+    assert report["revolutions"] == 3
