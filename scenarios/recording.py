@@ -164,6 +164,13 @@ def _check_ticks_array(ticks: np.ndarray, source: str, name: str) -> np.ndarray:
             )
     elif not np.issubdtype(ticks.dtype, np.integer):
         raise ValueError(f"{source}: {name} must hold integer ticks, got dtype {ticks.dtype}")
+    if np.issubdtype(ticks.dtype, np.floating) or ticks.dtype == np.uint64:
+        big = np.abs(ticks.astype(np.float64)) >= 2.0**63
+        if big.any():
+            k = int(np.argmax(big))
+            raise ValueError(
+                f"{source}: {name}[{k}]: {float(ticks[k])!r} does not fit a 64-bit counter"
+            )
     return ticks.astype(np.int64)
 
 

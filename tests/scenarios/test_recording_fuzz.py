@@ -235,8 +235,19 @@ def _container(fmt, channels, props, meta, rate) -> bytes:
     return buffer.getvalue()
 
 
-def check(data: bytes) -> None:
+class Blob:
+    """Generated file contents with a short repr (Hypothesis reports every failing example)."""
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+
+    def __repr__(self) -> str:
+        return f"Blob({self.data[:60]!r}... {len(self.data)} bytes)"
+
+
+def check(blob: Blob) -> None:
     """The property: a Recording or a one-line ValueError; through the CLI exit 0 or 2."""
+    data = blob.data
     STATS["files"] += 1
     path = FOLDER / f"f{STATS['files'] % 50}.rec"
     path.write_bytes(data)
@@ -282,13 +293,13 @@ STRATEGIES = {
 
 @pytest.mark.parametrize("strategy", list(STRATEGIES))
 def test_every_generated_file_is_a_recording_or_one_line(strategy):
-    QUICK(given(STRATEGIES[strategy]())(check))()
+    QUICK(given(STRATEGIES[strategy]().map(Blob))(check))()
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("strategy", list(STRATEGIES))
 def test_many_generated_files(strategy):
-    MANY(given(STRATEGIES[strategy]())(check))()
+    MANY(given(STRATEGIES[strategy]().map(Blob))(check))()
     report = os.environ.get("PLANETIAS_FUZZ_REPORT")
     if report:
         Path(report).write_text(json.dumps(STATS, indent=2) + "\n")
