@@ -42,6 +42,9 @@ __all__ = ["PROPERTY_NAMES", "Channel", "file_properties", "recording_from_chann
 PROPERTY_NAMES = ("ppr", "clock_hz", "metadata_json", "sample_rate_hz", "start_time_s")
 
 _EDGE_NAMES = ("pulse_times_s", "time_s")
+
+#: Largest sample magnitude taken (a DAQ's volts or counts; beyond it sums would overflow).
+_LARGEST_SAMPLE = 1e100
 _TICK_NAMES = ("ticks",)
 
 
@@ -257,7 +260,8 @@ def _edge_channel(channel: Channel, source, ppr, clock, metadata) -> Recording:
     elif not np.issubdtype(values.dtype, np.floating):
         raise ValueError(f"{source}: {name} must hold numbers [s], got dtype {values.dtype}")
     else:
-        values = values.astype(np.float64)
+        with np.errstate(invalid="ignore", over="ignore"):  # non-finite is refused later
+            values = values.astype(np.float64)
     return _assemble(
         values,
         ticks=ticks,
@@ -277,12 +281,20 @@ def _samples(channel: Channel, source: str) -> np.ndarray:
         raise ValueError(
             f"{source}: channel {channel.name!r} must hold real samples, got dtype {values.dtype}"
         )
-    values = values.astype(np.float64)
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN and overflow are refused below
+        values = values.astype(np.float64)
     finite = np.isfinite(values)
     if not finite.all():
         k = int(np.argmin(finite))
         raise ValueError(
-            f"{source}: channel {channel.name!r}: sample {k}: {values[k]!r} is not finite"
+            f"{source}: channel {channel.name!r}: sample {k}: {float(values[k])!r} is not finite"
+        )
+    huge = np.abs(values) > _LARGEST_SAMPLE
+    if huge.any():
+        k = int(np.argmax(huge))
+        raise ValueError(
+            f"{source}: channel {channel.name!r}: sample {k}: {float(values[k])!r} is beyond "
+            f"{_LARGEST_SAMPLE:g}: not a sampled signal"
         )
     return values
 
