@@ -37,7 +37,14 @@ from planetias.scenarios.recording_io import read_recording
 from planetias.scenarios.write_formats import SampledForm, recording_bytes, sampled_form
 
 FOLDER = Path(tempfile.mkdtemp(prefix="planetias-fuzz-"))
-STATS: dict = {"files": 0, "recordings": 0, "refused": 0, "slowest_refusal_s": 0.0}
+STATS: dict = {
+    "files": 0,
+    "recordings": 0,
+    "refused": 0,
+    "slowest_refusal_s": 0.0,
+    "slowest_read_s": 0.0,
+    "slowest_ias_command_s": 0.0,
+}
 
 SIGNATURES = [
     b"",
@@ -264,9 +271,13 @@ def check(blob: Blob) -> None:
     else:
         STATS["recordings"] += 1
         assert isinstance(recording, Recording)
+    STATS["slowest_read_s"] = max(STATS["slowest_read_s"], time.perf_counter() - start)
     err, out = io.StringIO(), io.StringIO()
+    start = time.perf_counter()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
         code = main(["ias", str(path), "--out", str(FOLDER / "ias.npz"), "-q"])
+    elapsed = time.perf_counter() - start
+    STATS["slowest_ias_command_s"] = max(STATS["slowest_ias_command_s"], elapsed)
     message = err.getvalue()
     assert code in (0, 2), message
     assert "Traceback" not in message and "internal error" not in message, message
