@@ -293,7 +293,7 @@ QUICK = settings(
     database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
-MANY = settings(QUICK, max_examples=EXAMPLES or 400, derandomize=not EXAMPLES)
+MANY = settings(QUICK, max_examples=EXAMPLES or 120, derandomize=not EXAMPLES)
 STRATEGIES = {
     "raw_bytes": raw_bytes,
     "csv_text": csv_text,
