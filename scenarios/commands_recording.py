@@ -544,56 +544,12 @@ def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
     return run.solution.carrier_pulse_times()[_OVERSAMPLE - 1 :: _OVERSAMPLE][1:-1]
 
 
-def load_line_errors(path: str, ppr: int) -> np.ndarray:
-    """The line errors [rad] of ``encoder.line_error_file``: JSON with ``line_errors_rad``, or
-    text with one value a line (``#`` comments), ``ppr`` of them."""
-    import numpy as np
-
-    file = Path(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"encoder.line_error_file: {path}: cannot be read ({error})") from None
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError:
-        document = None
-    if isinstance(document, dict):
-        values = document.get("line_errors_rad")
-        if values is None:
-            raise ValueError(f"encoder.line_error_file: {path}: no 'line_errors_rad' list")
-    else:
-        values = []
-        for number, line in enumerate(text.splitlines(), 1):
-            s = line.split("#")[0].strip()
-            if not s:
-                continue
-            try:
-                values.append(float(s))
-            except ValueError:
-                raise ValueError(
-                    f"encoder.line_error_file: {path}: line {number}: {s!r} is not a number [rad]"
-                ) from None
-    try:
-        offsets = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"encoder.line_error_file: {path}: line errors must be numbers") from None
-    if offsets.shape != (ppr,):
-        raise ValueError(
-            f"encoder.line_error_file: {path}: holds {offsets.size} line errors, the encoder "
-            f"has ppr={ppr} lines"
-        )
-    if not np.isfinite(offsets).all():
-        k = int(np.argmin(np.isfinite(offsets)))
-        raise ValueError(f"encoder.line_error_file: {path}: line {k}: not finite")
-    return offsets
-
-
 def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
 
     from .atomic import atomic_write_bytes, atomic_write_text
+    from .line_error_file import load_line_errors
     from .progress import step
     from .recording_io import format_of, recording_bytes, simulated_recording
     from .write_formats import FORMAT_NAMES, sampled_form
