@@ -56,7 +56,7 @@ def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
     """An NPZ recording from its bytes (module docstring)."""
     try:
         archive = np.load(io.BytesIO(data), allow_pickle=False)
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(
             f"{source}: truncated or corrupt NPZ (zip) archive ({_one_line(error)})"
         ) from None
@@ -68,7 +68,7 @@ def read_npz(data: bytes, source: str, channel: str | None = None) -> Recording:
             except ValueError as error:  # object arrays need pickle: refused
                 message = " ".join(str(error).split())
                 raise ValueError(f"{source}: {name!r} cannot be read ({message})") from None
-            except Exception as error:
+            except Exception as error:  # damaged files fail in the library in many ways
                 raise ValueError(
                     f"{source}: truncated or corrupt NPZ (zip) archive: {name!r} "
                     f"({_one_line(error)})"
@@ -94,7 +94,7 @@ def _npz_shape(archive, name: str):
                 else np.lib.format.read_array_header_2_0
             )
             shape, _, _ = reader(member)
-    except Exception:
+    except Exception:  # any damage shows when the array is loaded
         return None
     return shape
 
@@ -105,7 +105,7 @@ def read_hdf5(data: bytes, source: str, channel: str | None = None) -> Recording
 
     try:
         handle = h5py.File(io.BytesIO(data), "r")
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(f"{source}: truncated or corrupt HDF5 file ({_one_line(error)})") from None
     with handle:
         return recording_from_hdf5(handle, source, "an HDF5 file", channel)
@@ -127,7 +127,7 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
             attrs.update({k: v for k, v in item.attrs.items() if k in PROPERTY_NAMES})
         attrs.update({k: v for k, v in handle.attrs.items() if k in PROPERTY_NAMES})
         shapes = {key: item.shape for key, item in items}
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(f"{source}: truncated or corrupt HDF5 file ({_one_line(error)})") from None
     datasets = dict(items)
     for key, _ in items:
@@ -140,7 +140,7 @@ def recording_from_hdf5(handle, source: str, kind: str, channel: str | None) -> 
         try:
             value = datasets[name][()]
             matlab_class = datasets[name].attrs.get("MATLAB_class")
-        except Exception as error:
+        except Exception as error:  # damaged files fail in the library in many ways
             raise ValueError(
                 f"{source}: truncated or corrupt HDF5 file: {name!r} ({_one_line(error)})"
             ) from None

@@ -98,7 +98,7 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
 
         try:
             handle = h5py.File(io.BytesIO(data), "r")
-        except Exception as error:
+        except Exception as error:  # damaged files fail in the library in many ways
             raise ValueError(
                 f"{source}: truncated or corrupt MATLAB 7.3 (HDF5) file ({_one_line(error)})"
             ) from None
@@ -111,7 +111,7 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             listing = scipy.io.whosmat(io.BytesIO(data))
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(
             f"{source}: truncated or corrupt MATLAB file ({_one_line(error)})"
         ) from None
@@ -125,7 +125,7 @@ def read_mat(data: bytes, source: str, channel: str | None = None) -> Recording:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     loaded.update(scipy.io.loadmat(io.BytesIO(data), chars_as_strings=True))
-            except Exception as error:
+            except Exception as error:  # damaged files fail in the library in many ways
                 raise ValueError(
                     f"{source}: truncated or corrupt MATLAB file ({_one_line(error)})"
                 ) from None

@@ -70,7 +70,7 @@ def read_tdms(data: bytes, source: str, channel: str | None = None) -> Recording
         if str(error).startswith(source):
             raise
         raise ValueError(f"{source}: truncated or corrupt TDMS file ({_one_line(error)})") from None
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(f"{source}: truncated or corrupt TDMS file ({_one_line(error)})") from None
     scalars.pop("sample_rate_hz", None)
     scalars.pop("start_time_s", None)
@@ -83,7 +83,7 @@ def read_tdms(data: bytes, source: str, channel: str | None = None) -> Recording
 def _values(item, source: str) -> np.ndarray:
     try:
         values = item[:]
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         raise ValueError(
             f"{source}: truncated or corrupt TDMS file: channel {item.name!r} ({_one_line(error)})"
         ) from None

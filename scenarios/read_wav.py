@@ -53,7 +53,7 @@ def read_wav(data: bytes, source: str, channel: str | None = None) -> Recording:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             rate, samples = scipy.io.wavfile.read(io.BytesIO(data))
-    except Exception as error:
+    except Exception as error:  # damaged files fail in the library in many ways
         message = " ".join(str(error).split())[:200]
         raise ValueError(
             f"{source}: truncated or corrupt WAV file ({type(error).__name__}: {message})"

@@ -21,6 +21,9 @@ read. Every problem is a ``ValueError`` of one line naming the file, the channel
 index or sample: an empty, truncated or undecodable file, a non-numeric value, NaN, a negative
 or non-increasing timestamp, ticks without a clock, a channel that is not there.
 
+HDF5, MATLAB and TDMS files are read in a forked child (:mod:`~planetias.scenarios.reader_guard`):
+their libraries crashed or looped on damaged files, which becomes a one-line refusal.
+
 Writing (:func:`recording_bytes`, :mod:`~planetias.scenarios.write_formats`) covers every
 format in edge times or ticks, and the sampled forms in every format but one-column CSV.
 
@@ -85,6 +88,7 @@ def read_recording(path, ppr: int | None = None, channel: str | None = None) -> 
     from .read_tdms import TDMS_SIGNATURE, read_tdms
     from .read_text import read_text
     from .read_wav import read_wav
+    from .reader_guard import guarded, read_timeout
 
     path = Path(path)
     source = str(path)
@@ -93,14 +97,21 @@ def read_recording(path, ppr: int | None = None, channel: str | None = None) -> 
     data = path.read_bytes()
     if not data:
         raise ValueError(f"{source}: is empty")
+    limit = read_timeout(len(data))
     if data.startswith(_HDF5_SIGNATURE):
-        recording = read_hdf5(data, source, channel)
+        recording = guarded(
+            read_hdf5, data, source, channel, source=source, what="h5py", timeout=limit
+        )
     elif data.startswith(_ZIP_SIGNATURES):
         recording = read_npz(data, source, channel)
     elif data.startswith((MAT5_SIGNATURE, MAT73_SIGNATURE)):
-        recording = read_mat(data, source, channel)
+        recording = guarded(
+            read_mat, data, source, channel, source=source, what="the MATLAB reader", timeout=limit
+        )
     elif data.startswith(TDMS_SIGNATURE):
-        recording = read_tdms(data, source, channel)
+        recording = guarded(
+            read_tdms, data, source, channel, source=source, what="npTDMS", timeout=limit
+        )
     elif data.startswith(b"RIFF") and data[8:12] == b"WAVE":
         recording = read_wav(data, source, channel)
     elif data.startswith(_NPY_SIGNATURE):
