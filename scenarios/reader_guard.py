@@ -57,10 +57,18 @@ def guarded(
     """
     if not hasattr(os, "fork"):
         return function(*args)
-    read_end, write_end = os.pipe()
-    with warnings.catch_warnings():  # Python 3.12 warns on fork with threads (BLAS pools)
-        warnings.simplefilter("ignore", DeprecationWarning)
-        pid = os.fork()
+    try:
+        read_end, write_end = os.pipe()
+    except OSError:  # out of file descriptors: read in the process itself
+        return function(*args)
+    try:
+        with warnings.catch_warnings():  # Python 3.12 warns on fork with threads (BLAS pools)
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+    except OSError:  # no memory or process slot for a child: read in the process itself
+        os.close(read_end)
+        os.close(write_end)
+        return function(*args)
     if pid == 0:  # the child: read, answer, leave without running the parent's cleanups
         try:
             os.close(read_end)
