@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import time
@@ -30,9 +31,12 @@ def test_the_result_and_the_readers_own_error_come_back():
 
 
 def test_a_crash_and_a_hang_are_one_line():
+    def crash():
+        faulthandler.disable()  # pytest's handler would print the child's stack
+        os.kill(os.getpid(), signal.SIGSEGV)
+
     with pytest.raises(ValueError, match=r"f: the library crashed reading it \(signal 11\)"):
-        guarded(lambda: os.kill(os.getpid(), signal.SIGSEGV), source="f", what="the library",
-                timeout=5)  # fmt: skip
+        guarded(crash, source="f", what="the library", timeout=5)
     start = time.monotonic()
     with pytest.raises(ValueError, match=r"f: the library did not finish reading it in 0.3 s"):
         guarded(lambda: time.sleep(30), source="f", what="the library", timeout=0.3)
