@@ -188,7 +188,7 @@ def diagnose_command(args) -> int:
         check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
     orders = scenario_orders(scenario)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
     need, why = minimum_pulses(orders, ppr)
     with step("checking the pulse train", quiet=args.quiet):

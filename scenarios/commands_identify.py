@@ -226,7 +226,7 @@ def identify_command(args) -> int:
         raise UsageError(f"--max-iterations {args.max_iterations} must be >= 1")
     scenario = load_from_args(args)
     settings = _settings(args)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
     processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
     say_report(processed, args.quiet or args.json)

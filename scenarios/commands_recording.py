@@ -72,19 +72,57 @@ def register(subparsers: Any) -> None:
         subparsers,
         "record",
         record_command,
-        help="simulate a scenario and write its encoder recording (CSV, NPZ or HDF5)",
+        help="simulate a scenario and write its encoder recording (CSV, NPZ, HDF5, MAT, TDMS, WAV)",
         description="Simulate SCENARIO and write the carrier encoder's rising-edge times, with "
         "the scenario's encoder artefacts (line-spacing error, timing jitter, IAS noise, "
-        "counter quantization; seeded), to FILE in the format of its suffix (.csv, .npz, .h5, "
-        ".hdf5), and FILE.truth.json beside it with the simulated condition, operating point, "
-        "encoder settings and seed. A record of R carrier revolutions holds R*PPR + 1 pulses.",
+        "counter quantization; seeded), to FILE in the format of --format or of its suffix "
+        "(.csv, .npz, .h5, .hdf5, .mat, .tdms, .wav), and FILE.truth.json beside it with the "
+        "simulated condition, operating point, encoder settings and seed. A record of R carrier "
+        "revolutions holds R*PPR + 1 pulses. With --sample-rate (always for .wav) the file "
+        "holds the encoder's A, B and Z channels as a DAQ would have sampled them (the index Z "
+        "at line 0) instead of the edge times.",
     )
     parser.add_argument("--out", metavar="FILE", required=True, help="recording to write")
     parser.add_argument(
         "--seed",
         type=int,
         metavar="N",
-        help="seed of the encoder artefacts (default: the scenario's encoder.seed)",
+        help="seed of the noise, jitter and quantization (default: the scenario's "
+        "encoder.seed); the line pattern is the encoder's own (encoder.line_pattern_seed or "
+        "encoder.line_error_file), the same for every seed",
+    )
+    parser.add_argument(
+        "--format",
+        choices=sorted(FORMAT_CHOICES),
+        help="file format (default: from the suffix of FILE: .csv .npz .h5 .hdf5 .mat .tdms "
+        ".wav); mat73 is MATLAB's HDF5-based v7.3",
+    )
+    parser.add_argument(
+        "--sample-rate",
+        type=float,
+        metavar="HZ",
+        help="write the encoder's A/B/Z channels as a DAQ sampling at HZ would have recorded "
+        "them, instead of edge times (default for wav: 2e6)",
+    )
+    parser.add_argument(
+        "--signal",
+        choices=("ttl", "sine"),
+        default="ttl",
+        help="sampled channels: a 0-1 V TTL square wave or a 1 Vpp sine (default ttl)",
+    )
+    parser.add_argument(
+        "--noise",
+        type=float,
+        default=0.0,
+        metavar="FRACTION",
+        help="sampled channels: rms white noise as a fraction of the amplitude (0.5 V)",
+    )
+    parser.add_argument(
+        "--rise-time",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="sampled TTL channels: duration of each edge's ramp [s] (default 0: a step)",
     )
     parser = add_command(
         subparsers,
@@ -92,7 +130,8 @@ def register(subparsers: Any) -> None:
         ias_command,
         scenario=False,
         help="turn an encoder recording into IAS, with a pulse-train quality report",
-        description="Read RECORDING (CSV, NPZ or HDF5, recognised from its content), report "
+        description="Read RECORDING (CSV, NPZ, HDF5, MATLAB, TDMS or WAV, recognised from its "
+        "content; edge times, counter ticks or sampled channels, see --channel), report "
         "missing and doubled pulses, gaps, speed drift and the pulses per revolution found "
         "(on stderr and in the output), and write the carrier IAS on the equal-angle grid by "
         "the elapsed-time method to FILE (.npz: carrier_angle_rad, time_s, ias_rad_per_s, "
@@ -115,8 +154,23 @@ def register(subparsers: Any) -> None:
     )
 
 
+#: ``record --format`` names.
+FORMAT_CHOICES = ("csv", "npz", "h5", "hdf5", "mat", "mat73", "tdms", "wav")
+
+#: ``record``'s sample rate for a WAV file when ``--sample-rate`` is not given [Hz].
+_WAV_SAMPLE_RATE = 2e6
+
+
 def add_pulse_options(parser) -> None:
-    """``--ppr``, ``--repair`` and ``--remove-line-error`` (shared with ``diagnose``)."""
+    """``--ppr``, ``--channel``, ``--repair`` and ``--remove-line-error`` (shared with
+    ``diagnose`` and ``identify``)."""
+    parser.add_argument(
+        "--channel",
+        metavar="NAME|INDEX",
+        help="the file's channel holding the encoder (a name or 0-based index); A,B[,Z] for "
+        "sampled quadrature channels with an optional index, which fixes the line of the "
+        "first pulse (default: pulse_times_s or ticks, else channels named A, B, Z)",
+    )
     parser.add_argument(
         "--ppr",
         type=positive_int,
@@ -425,11 +479,14 @@ def say_report(processed: ProcessedPulses, quiet: bool) -> None:
         print(f"planetias: warning: {processed.recording.source}: {warning}", file=sys.stderr)
 
 
-def read_for_command(path: str, ppr: int | None, default_ppr: int | None = None):
-    """Read a recording and settle its PPR (the file's, ``--ppr``, else ``default_ppr``)."""
+def read_for_command(
+    path: str, ppr: int | None, default_ppr: int | None = None, channel: str | None = None
+):
+    """Read a recording (``--channel``) and settle its PPR (the file's, ``--ppr``, else
+    ``default_ppr``)."""
     from .recording_io import read_recording
 
-    recording = read_recording(path, ppr=ppr)
+    recording = read_recording(path, ppr=ppr, channel=channel)
     chosen = recording.ppr if recording.ppr is not None else default_ppr
     if chosen is None:
         raise ValueError(
@@ -439,7 +496,9 @@ def read_for_command(path: str, ppr: int | None, default_ppr: int | None = None)
 
 
 # -- record ---------------------------------------------------------------------------------
-def truth_document(scenario, seed: int, recording, out: Path, revolutions: float) -> dict:
+def truth_document(
+    scenario, seed: int, recording, out: Path, revolutions: float, fmt: str | None = None
+) -> dict:
     """What ``FILE.truth.json`` says about a simulated recording (plain JSON data)."""
     from planetias import __version__
 
@@ -488,11 +547,13 @@ def truth_document(scenario, seed: int, recording, out: Path, revolutions: float
             "line_error_rms_rad": e.line_error_rms_rad,
             "timing_jitter_s": e.timing_jitter_s,
             "ias_noise_rad_per_s": e.ias_noise_rad_per_s,
+            "line_pattern_seed": e.line_pattern_seed,
+            "line_error_file": e.line_error_file,
         },
         "seed": seed,
         "recording": {
             "file": out.name,
-            "format": out.suffix.lower().lstrip("."),
+            "format": fmt or out.suffix.lower().lstrip("."),
             "pulses": recording.n_pulses,
             "carrier_revolutions": revolutions,
             "first_pulse_line": 2,
@@ -542,18 +603,31 @@ def record_command(args) -> int:
     from planetias.model.simulation import SimulationError
 
     from .atomic import atomic_write_files
+    from .line_error_file import load_line_errors
     from .progress import step
     from .recording_checks import gearset_metadata
     from .recording_io import format_of, recording_bytes, simulated_recording
+    from .write_formats import FORMAT_NAMES, sampled_form
 
     out = check_output_file(args.out, inputs=scenario_inputs(args))
-    fmt = format_of(out)
+    fmt = FORMAT_NAMES[args.format] if args.format else format_of(out)
     check_output_file(f"{out}.truth.json", inputs=scenario_inputs(args), option="--out")
+    rate = args.sample_rate
+    if fmt == "wav" and rate is None:
+        rate = _WAV_SAMPLE_RATE
+    if rate is not None and not (math.isfinite(rate) and rate > 0):
+        raise UsageError(f"--sample-rate {rate!r} must be a positive number [Hz]")
+    if not (math.isfinite(args.noise) and args.noise >= 0):
+        raise UsageError(f"--noise {args.noise!r} must be a number >= 0")
+    if not (math.isfinite(args.rise_time) and args.rise_time >= 0):
+        raise UsageError(f"--rise-time {args.rise_time!r} must be a number >= 0 [s]")
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed {args.seed} must be a non-negative integer")
     scenario = load_from_args(args)
     seed = scenario.encoder.seed if args.seed is None else args.seed
     ppr = scenario.encoder.ppr
+    e = scenario.encoder
+    line_offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, ppr)
     revolutions = scenario.simulation.carrier_revolutions
     truth_name = f"{out.name}.truth.json"
     truth_path = out.with_name(truth_name)
@@ -561,17 +635,18 @@ def record_command(args) -> int:
         edges = recorder_pulse_times(scenario, quiet=args.quiet)
     except SimulationError as error:  # UnstableOrbitError included
         raise CommandFailed(str(error)) from None
-    e = scenario.encoder
     with step("adding the encoder artefacts", quiet=args.quiet):
         try:
             recording = simulated_recording(
                 edges,
                 ppr,
-                counter_clock_Hz=e.counter_clock_Hz,
+                counter_clock_Hz=None if rate is not None else e.counter_clock_Hz,
                 line_error_rms_rad=e.line_error_rms_rad,
                 timing_jitter_s=e.timing_jitter_s,
                 ias_noise_rad_per_s=e.ias_noise_rad_per_s,
                 seed=seed,
+                line_pattern_seed=e.line_pattern_seed,
+                line_offsets=line_offsets,
                 source=f"planetias record {scenario.name}",
                 metadata={
                     "scenario": scenario.name,
@@ -581,18 +656,41 @@ def record_command(args) -> int:
                     "gearset": gearset_metadata(scenario),
                 },
             )
+            sampled = None
+            if rate is not None:
+                sampled = sampled_form(
+                    recording,
+                    rate,
+                    kind=args.signal,
+                    noise=args.noise,
+                    rise_time=args.rise_time,
+                    seed=seed,
+                )
         except ValueError as error:
             raise ValueError(f"{scenario.source}: encoder: {error}") from None
-        truth = truth_document(scenario, seed, recording, out, revolutions)
-        data = recording_bytes(recording, fmt)
+        truth = truth_document(scenario, seed, recording, out, revolutions, fmt)
+        if sampled is not None:
+            truth["recording"]["sampled"] = {
+                "sample_rate_hz": rate,
+                "signal": args.signal,
+                "noise_fraction_of_amplitude": args.noise,
+                "rise_time_s": args.rise_time,
+                "start_time_s": sampled.start_time,
+                "samples": int(sampled.channels.shape[1]),
+                "channels": ["A", "B", "Z"],
+                "index_line": 0,
+                "counter": "none: the DAQ's samples replace the counter",
+            }
+        data = recording_bytes(recording, fmt, sampled)
     truth_text = json.dumps(truth, indent=2, allow_nan=False) + "\n"
     atomic_write_files({out: data, truth_path: truth_text.encode("utf-8")})
     if args.json:
         emit_json({"written": [str(out), str(truth_path)], "truth": truth})
     elif not args.quiet:
+        form = "" if sampled is None else f", sampled at {rate:g} Hz ({args.signal})"
         print(
-            f"wrote {out} ({recording.n_pulses} pulses, {revolutions:g} carrier revolutions, "
-            f"{truth['condition']['label']}, seed {seed}) and {truth_path}"
+            f"wrote {out} ({recording.n_pulses} pulses{form}, {revolutions:g} carrier "
+            f"revolutions, {truth['condition']['label']}, seed {seed}) and {truth_path}"
         )
     return 0
 
@@ -675,6 +773,29 @@ def scenario_orders(scenario):
     return characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
 
 
+def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dict | None:
+    """The IAS noise by kind (white, fixed in angle, drift) of a processed recording, said on
+    stderr unless quiet; None for fewer than two revolutions."""
+    from planetias.diagnostics import noise_by_kind
+
+    values, clock = processed.recording.counter_values
+    train = processed.report.times if processed.report.repaired else values
+    if len(train) < 2 * processed.ppr + 1:
+        return None
+    noise = noise_by_kind(train, processed.ppr, clock_hz=clock, protect_orders=protect_orders)
+    if not quiet:
+        kept = " (gear orders left out)" if len(protect_orders) else ""
+        print(
+            f"  noise by kind over {noise.n_revolutions} revolutions: white "
+            f"{noise.white_rms:.3g} rad/s rms per interval ({noise.white_rms_averaged:.3g} in "
+            f"the average, falls with more revolutions), fixed in angle "
+            f"{noise.pattern_rms:.3g} rad/s rms{kept} (does not fall: line-spacing error), "
+            f"drift {noise.drift_percent:+.3g} %",
+            file=sys.stderr,
+        )
+    return noise.to_dict()
+
+
 def ias_bytes(processed: ProcessedPulses, fmt: str, report: dict) -> bytes:
     """The ``ias`` output file: NPZ arrays or CSV columns, with the report as JSON."""
     import numpy as np
@@ -710,7 +831,7 @@ def ias_command(args) -> int:
     fmt = {".npz": "npz", ".csv": "csv"}.get(out.suffix.lower())
     if fmt is None:
         raise ValueError(f"{out}: unknown IAS suffix {out.suffix or '(none)'!r}; use .npz or .csv")
-    recording, ppr = read_for_command(args.recording, args.ppr)
+    recording, ppr = read_for_command(args.recording, args.ppr, channel=args.channel)
     protect, scenario = _protect_orders(args, ppr)
     need, why = (3, "") if scenario is None else minimum_pulses(scenario_orders(scenario), ppr)
     with step("checking the pulse train", quiet=args.quiet):
@@ -725,6 +846,7 @@ def ias_command(args) -> int:
         )
     say_report(processed, args.quiet)
     report = processed.report_dict()
+    report["noise_by_kind"] = noise_report(processed, protect, args.quiet)
     atomic_write_bytes(out, ias_bytes(processed, fmt, report))
     if args.json:
         emit_json({"written": str(out), "samples": int(processed.ias.speed.size), **report})

@@ -451,10 +451,13 @@ def test_a_recording_with_an_absurd_time_is_refused(command, last, tmp_path, cap
     allowed size exceeded' at 1e300 s; 3.5 s and 330 MB at 1e6 s): refused first."""
     rec = tmp_path / "rec.npz"
     times = np.append((1 + np.arange(5000)) * (2 * np.pi / 2500) / 18.85, last)
-    write_recording(rec, Recording(times, ppr=2500))
+    np.savez(rec, pulse_times_s=times, ppr=np.int64(2500))  # a hostile file, not ours
     extra = ["--out", tmp_path / "i.npz"] if command == "ias" else ["--scenario", "paper/healthy"]
     code, _, err = run(capsys, command, rec, *extra)
-    assert_refused(code, err, 2, "median pulse intervals for 5001 pulses", "a time is wrong")
+    if last > 1e10:  # the reader refuses a time no recording has
+        assert_refused(code, err, 2, "pulse_times_s[5000]", "not a timestamp of a recording")
+    else:  # a plausible time, an implausible span: the command refuses it before allocating
+        assert_refused(code, err, 2, "median pulse intervals for 5001 pulses", "a time is wrong")
 
 
 def test_the_memory_estimate_counts_the_samples_record_simulates():
