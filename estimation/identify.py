@@ -30,22 +30,29 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planetias.diagnostics import check_gear_orders
-from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES, PlanetaryModel
+from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
-from .data import MeasuredIAS, RecordingError, RecordingMismatchError, assess_recording
+from .candidate import candidate_fit
+from .conclusion import adequacy, refine_nested, resolved
+from .data import MeasuredIAS, RecordingError, assess_recording
 from .integration import LineIntegrators
 from .multistart import Start, eccentricity_seeds, fault_scores, multistart
 from .observation import EncoderObservation
 from .periodic_fit import PeriodicModel, PeriodicResiduals, lines_per_period
+from .preparation import (
+    FACTOR_GRID,
+    FACTOR_RANGE,
+    check_gear_set,
+    coarse_search,
+    numerical_floor,
+)
 from .problem import DEFAULT_NUISANCE, NUISANCE_UNKNOWNS, EstimationProblem
 from .reporting import condition_estimates, symmetry_of
-from .result import Adequacy, CandidateFit, ConvergenceError, Identification
+from .result import CandidateFit, ConvergenceError, Identification
 from .selection import CRITERIA, compare
 from .solve import GaussNewtonSettings
-from .uncertainty import Z95, correlation, covariance, depth_and_phase
 
 __all__ = [
     "ADEQUACY_THRESHOLD",
@@ -66,16 +73,6 @@ The ratio ``sqrt(chi2 / dof)`` of a model that explains the recording is 1 withi
 ``sqrt(1/(2 dof))`` (0.03 for the 625 phases of the paper's set): 1.5 is far outside what the
 noise makes, and below what a scenario that is wrong shows (a 30 mm gearbox fitted with the
 20 mm scenario and no stiffness factor: 7.7; issue 9)."""
-
-FACTOR_RANGE = 1.6
-"""The mesh stiffness factor's coarse search spans ``[1/1.6, 1.6]`` [-]."""
-
-FACTOR_GRID = 21
-"""Points of that search, equally spaced in the logarithm (about 5 % apart) [-]."""
-
-FLOOR_MARGIN = 4.0
-"""The numerical floor used is this many times the measured disagreement of two
-predictions (:meth:`Identifier.numerical_floor`) [-]."""
 
 INCONCLUSIVE = "inconclusive"
 """The verdict when even the best-fitting candidate does not explain the recording."""
@@ -112,7 +109,7 @@ class IdentificationSettings:
         Lines per shooting interval (multiple shooting; default one excitation period).
     adequacy_threshold : float
         Largest ``residual_over_noise`` of an adequate model [-] (see
-        :meth:`Identifier.adequacy`).
+        :func:`.conclusion.adequacy`).
     remove_drift : bool
         Divide a slow drift of the mean speed out of the record before the period average
         (periodic mode; :meth:`.data.MeasuredIAS.without_drift`).
@@ -210,78 +207,12 @@ class Identifier:
         return self.coarse_search(data, reference, factors=None)[0]
 
     def coarse_search(self, data: MeasuredIAS, reference: dict, factors=None):
-        """The whole-line shift, the mesh stiffness factor and the load to start from.
-
-        For each factor on a grid (``factors``; None: the reference's alone) the healthy
-        model's orbit at the reference is predicted (integrated from the static state over
-        three periods, on threads; the paper's set contracts by 1e-4 a period) and, for
-        each whole-line shift within half a mesh cycle, compared with the period average
-        with its amplitude fitted: the equations are homogeneous in (state, load), so the
-        IAS fluctuation is proportional to the load and the best load of each pair is a
-        linear least-squares gain. Why a grid over the factor: a stiffness off by 15 %
-        moves the set's resonances across the mesh harmonics and changes the carrier IAS by
-        as much as the IAS itself (0.037 against 0.039 rad/s rms on paper/sun_fault with a
-        23 mm face width fitted by the 20 mm scenario, measured); Gauss-Newton from factor 1
-        then stopped at a residual 30 times the noise, load 60 N m for 75.
-
-        Returns
-        -------
-        (shift, factor, load) : (int, float, float)
-            Lines [-], the factor [-] and the load [N m].
-        """
-        average = data.periodic_average(self.lines).mean
-        measured = average - average.mean()
-        half = self.ppr // (2 * self.model.params.gearset.ring_teeth)
-        names = PARAMETER_NAMES
-        base = np.array([reference[n] for n in names])
-        grid = [float(reference["mesh_stiffness_factor"])] if factors is None else list(factors)
-        ps = []
-        for factor in grid:
-            p = base.copy()
-            p[PARAMETER_INDEX["mesh_stiffness_factor"]] = factor
-            ps.append(p)
-        offset = reference["encoder_offset"]
-        starts = [self.model.static_initial_state(p) for p in ps]
-        predictions, _ = self.periodic.predict_from(ps, [offset] * len(ps), starts, 3)
-        load = float(reference["load_torque"])
-        best = (0, grid[0], load)
-        best_cost = math.inf
-        for factor, predicted in zip(grid, predictions, strict=True):
-            predicted = predicted - predicted.mean()
-            norm = float(predicted @ predicted)
-            if not (norm > 0 and np.isfinite(norm)):
-                continue
-            for shift in range(-half, half + 1):
-                # phases (line + shift) mod L: element j holds the lines that were j - shift
-                moved = np.roll(measured, shift)
-                gain = float(moved @ predicted) / norm
-                cost = float(np.sum((moved - gain * predicted) ** 2))
-                if gain > 0 and cost < best_cost:
-                    best, best_cost = (shift, factor, gain * load), cost
-        return best
+        """:func:`.preparation.coarse_search` of this identifier."""
+        return coarse_search(self, data, reference, factors)
 
     def check_gear_set(self, data: MeasuredIAS):
-        """Refuse a recording whose lines say it is of another gear set.
-
-        :func:`planetias.diagnostics.check_gear_orders` on the record (contiguous lines):
-        its sharp lines must sit on the harmonics of ``Z_r/Z_s`` and its period scatter hold
-        no periodic content. Returns the check (``consistent`` None: cannot tell).
-
-        Raises
-        ------
-        RecordingMismatchError
-            They do not.
-        """
-        g = self.model.params.gearset
-        contiguous = np.array_equal(np.diff(data.end_line), np.ones(data.size - 1))
-        if not contiguous or data.revolutions * g.ring_teeth / g.sun_teeth < 4.0:
-            return None
-        check = check_gear_orders(
-            data.speed, self.ppr, g.ring_teeth / g.sun_teeth, lines_per_period=self.lines
-        )
-        if check.consistent is False:
-            raise RecordingMismatchError(f"{data.source}: {check.reason}", check)
-        return check
+        """:func:`.preparation.check_gear_set` of this identifier."""
+        return check_gear_set(self, data)
 
     def _residuals(self, problem, average, scale, warm, floor) -> PeriodicResiduals:
         res = PeriodicResiduals(problem, self.periodic, average, scale, floor)
@@ -289,44 +220,9 @@ class Identifier:
         return res
 
     def numerical_floor(self, p: np.ndarray, encoder_offset: float = 0.0) -> dict:
-        """The prediction's own error [rad/s rms], which no fit can go below.
+        """:func:`.preparation.numerical_floor` of this identifier."""
+        return numerical_floor(self, p, encoder_offset)
 
-        Two parts, measured at the parameters ``p``:
-
-        * *integration*: the orbit integrated on a grid started half a period later (the
-          adaptive integrator's steps fall elsewhere) and turned back by as many lines; the
-          rms difference is what two independent integrations disagree by, the error of a
-          recording simulated as carefully included (0.4-0.8e-6 rad/s on the paper's set at
-          rtol 1e-8, measured);
-        * *observation*: a fifth of the second-order term of the line crossings
-          (:meth:`.observation.EncoderObservation.second_order_shift`), a bound on the
-          third-order remainder (about a tenth of it).
-
-        ``total`` adds them in quadrature, times :data:`FLOOR_MARGIN`. On a noise-free
-        recording these, not the period scatter, set the scale of the residuals: without
-        them the healthy fit of every noise-free recording stopped with "no step lowers the
-        cost" at residuals of 1e5 noise units (issue 9). The margin: a prediction's own
-        evaluation noise (the orbit's acceptance and the integrator's steps move with the
-        parameters) is about as large as the disagreement measured here, and at one unit a
-        residual the cost could not resolve differences of the size of the information
-        criteria's penalties; a noise-free healthy record then read "eccentricity" at a depth
-        of 0.018 (measured, December 2026).
-        """
-        lines = self.lines
-        turn = lines // 2
-        base, orbit = self.periodic.predict(p, encoder_offset)
-        moved, _ = self.periodic.predict(p, encoder_offset + turn * self.observation.step)
-        integration = float(np.sqrt(np.mean((np.roll(moved, turn) - base) ** 2)))
-        first = self.periodic.phase_ias(orbit.states, p[4] / self.model.ratio)
-        second = float(np.sqrt(np.mean((base - first) ** 2)))
-        observation = 0.2 * second
-        return {
-            "integration": integration,
-            "observation": observation,
-            "total": FLOOR_MARGIN * math.hypot(integration, observation),
-        }
-
-    # -- the identification ----------------------------------------------------------------
     def identify(self, data: MeasuredIAS, progress=None) -> Identification:
         """Identify the condition behind a recording.
 
@@ -532,7 +428,7 @@ class Identifier:
                     starts=first.starts + fits["both"].starts,
                 )
 
-        self._refine_nested(fits, start, run, warm)
+        refine_nested(fits, start, run, warm)
 
         if s.mode == "multiple_shooting":
             from .multiple_shooting import refine_fits
@@ -542,105 +438,6 @@ class Identifier:
 
         notes["line_shift"] = shift
         return self._conclude(data, fits, quality, notes, began, average)
-
-    @staticmethod
-    def _resolved(fit: CandidateFit, effect: str) -> bool:
-        """Whether ``fit``'s estimate of an effect stands out of zero (beyond 1.96 sigma)."""
-        if not fit.converged or fit.covariance is None:
-            return True  # nothing to say it does not: leave the fit as it is
-        if effect == "stiffness_loss":
-            std = fit.std.get("stiffness_loss", math.inf)
-            return math.isfinite(std) and fit.values["stiffness_loss"] > Z95 * std
-        i, j = fit.unknowns.index("eccentricity_a"), fit.unknowns.index("eccentricity_b")
-        depth, depth_std, _, _ = depth_and_phase(
-            fit.values["eccentricity_a"],
-            fit.values["eccentricity_b"],
-            fit.covariance[np.ix_([i, j], [i, j])],
-        )
-        return math.isfinite(depth_std) and depth > Z95 * depth_std
-
-    def _refine_nested(self, fits, start, run, warm) -> None:
-        """Restart a nested candidate from a larger one whose extra effect is not resolved.
-
-        A larger candidate holds the nested one (its extra effect at zero), so the nested
-        fit can be no better than the larger one's optimum with that effect removed. Where
-        the larger fit ends lower with its extra effect consistent with zero, the nested fit
-        stopped short (near the numerical floor of a noise-free record the cost resolves
-        only a few units of chi-square), and model selection would pay the larger model for
-        nothing: a noise-free eccentric record read "both" with a loss of 0.0000 (measured,
-        December 2026). The nested candidate is fitted again from the larger one's values;
-        the better of its two fits is kept.
-        """
-        pairs = (
-            ("both", "eccentricity", "stiffness_loss"),
-            ("both", "localized fault", "eccentricity"),
-            ("localized fault", "healthy", "stiffness_loss"),
-            ("eccentricity", "healthy", "eccentricity"),
-        )
-        for larger, nested, effect in pairs:
-            big, small = fits[larger], fits[nested]
-            if not big.converged or big.chi_square >= small.chi_square - 1.0:
-                continue
-            if self._resolved(big, effect):
-                continue
-            values = dict(big.values)
-            if effect == "stiffness_loss":
-                values.update(stiffness_loss=0.0, fault_tooth=0.0)
-            else:
-                values.update(eccentricity_a=0.0, eccentricity_b=0.0)
-            if small.fault_tooth is not None:
-                values["fault_tooth"] = float(small.fault_tooth)
-            label = f"from the {larger} fit without its {effect.replace('_', ' ')}"
-            first = small
-            run(
-                nested,
-                [start(label, small.unknowns, values, {}, warm)],
-                lambda i, tooth_k=small.fault_tooth: tooth_k,
-            )
-            again = fits[nested]
-            if again.chi_square >= first.chi_square:
-                fits[nested] = first
-            else:
-                fits[nested] = dataclasses.replace(
-                    again,
-                    iterations=again.iterations + first.iterations,
-                    seconds=again.seconds + first.seconds,
-                    starts=first.starts + again.starts,
-                )
-
-    def adequacy(self, fit: CandidateFit, quality, floor: float) -> Adequacy:
-        """Whether ``fit`` explains the recording: its residual against the noise.
-
-        ``residual_over_noise = sqrt(chi2 / dof)`` with the residuals in units of the noise
-        measured from the recording (period scatter) and the prediction's numerical floor;
-        adequate up to ``settings.adequacy_threshold``.
-        """
-        ratio = math.sqrt(fit.chi_square / fit.dof)
-        threshold = float(self.settings.adequacy_threshold)
-        ok = bool(ratio <= threshold)
-        if ok:
-            message = (
-                f"the {fit.candidate} model leaves residuals {ratio:.3g} times the noise "
-                f"(adequate up to {threshold:g})"
-            )
-        else:
-            message = (
-                f"no candidate explains the recording: the best-fitting one ({fit.candidate}) "
-                f"leaves residuals {ratio:.3g} times the noise (adequate up to {threshold:g}); "
-                "check the scenario's gear data (tooth counts, face width, masses, shafts), "
-                "the operating point (speed, load) and the torque balance against the gearbox "
-                "recorded; the numbers reported are that fit's last iterate, not estimates"
-            )
-        return Adequacy(
-            residual_over_noise=ratio,
-            threshold=threshold,
-            adequate=ok,
-            chi_square=fit.chi_square,
-            dof=fit.dof,
-            noise_rms=quality.noise_rms,
-            model_floor=floor,
-            message=message,
-        )
 
     def _conclude(self, data, fits, quality, notes, start, average) -> Identification:
         criterion = self.settings.criterion
@@ -663,7 +460,7 @@ class Identifier:
         while changed:
             changed = False
             for effect, nested in drop.get(verdict, ()):
-                if fits[nested].converged and not self._resolved(fits[verdict], effect):
+                if fits[nested].converged and not resolved(fits[verdict], effect):
                     verdict, changed = nested, True
                     break
         selected = fits[verdict]
@@ -689,12 +486,12 @@ class Identifier:
                 fits,
             )
         floor = notes["model_floor"]["total"]
-        adequacy = self.adequacy(selected, quality, floor)
+        adequacy_ = adequacy(selected, quality, floor, self.settings.adequacy_threshold)
         estimates = condition_estimates(self, verdict, fits, notes)
         curves = notes["curves"][verdict] if "curves" in notes else None
         curves = curves or self._curves(fits[verdict], average)
         return Identification(
-            verdict=verdict if adequacy.adequate else INCONCLUSIVE,
+            verdict=verdict if adequacy_.adequate else INCONCLUSIVE,
             criterion=criterion,
             estimates=estimates,
             selected=selected,
@@ -709,7 +506,7 @@ class Identifier:
             fit_curves=curves,
             tooth_scores=notes.get("tooth_scores", {}),
             line_shift=notes.get("line_shift", 0),
-            adequacy=adequacy,
+            adequacy=adequacy_,
             best_candidate=verdict,
             speed_drift_percent=notes.get("speed_drift_percent", math.nan),
         )
@@ -728,60 +525,6 @@ class Identifier:
             "residual": average.mean - predicted,
             "counts": average.counts,
         }
-
-
-def candidate_fit(name, res, outcome, tooth, starts, seconds) -> CandidateFit:
-    """A :class:`CandidateFit` from a solver outcome (periodic or multiple shooting)."""
-    problem = res.estimation_problem
-    k = problem.size
-    theta = np.asarray(outcome.z)[:k]
-    values = problem.values(theta)
-    rss = res.full_sum_of_squares(outcome.z)
-    chi2 = res.chi_square(outcome.z)
-    m = res.statistic_samples
-    n = res.n_samples
-    dof = k + (1 if tooth is not None else 0)
-    # the residuals are in units of their known scale (noise and numerical floor): inflated
-    # when the fit is worse than that, never shrunk below it (a noise-free record's chi-square
-    # per degree of freedom of 0.03 claimed intervals 6 times too narrow, measured)
-    variance = max(chi2 / max(m - dof, 1), 1.0)
-    cov = corr = None
-    std = {}
-    if outcome.converged:
-        constraints = None
-        if outcome.constraints.size:
-            constraints = res.constraint_jacobian(outcome.z)
-        spectrum = res.residual_spectrum(outcome.z) if hasattr(res, "residual_spectrum") else None
-        cov, _ = covariance(
-            outcome.jacobian,
-            variance,
-            problem.scales(),
-            constraint_jacobian=constraints,
-            spectrum=spectrum,
-        )
-        std = {u: float(math.sqrt(cov[i, i])) for i, u in enumerate(problem.names)}
-        corr = correlation(cov)
-    promised = 2.0 * outcome.predicted_optimum
-    return CandidateFit(
-        candidate=name,
-        unknowns=problem.names,
-        values=values,
-        fault_tooth=tooth,
-        converged=outcome.converged,
-        message=outcome.message,
-        rss=rss,
-        chi_square=chi2,
-        statistic_samples=m,
-        n_samples=n,
-        residual_rms=math.sqrt(rss / n),
-        iterations=outcome.iterations,
-        seconds=seconds,
-        std=std,
-        covariance=cov,
-        correlation=corr,
-        starts=tuple(starts),
-        promised_chi_square=promised if math.isfinite(promised) else math.nan,
-    )
 
 
 def identify(parameters, simulation, data: MeasuredIAS, settings=None, progress=None):

@@ -450,7 +450,7 @@ def refine_fits(identifier, data: MeasuredIAS, fits: dict, scale: float, progres
     import dataclasses
     import time
 
-    from .identify import candidate_fit
+    from .candidate import candidate_fit
     from .solve import fit_residuals
 
     check_affine(identifier.model)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from planetias.estimation import EstimationProblem, GaussNewtonSettings
-from planetias.estimation.identify import candidate_fit
+from planetias.estimation.candidate import candidate_fit
 from planetias.estimation.multiple_shooting import ShootingResiduals
 from planetias.estimation.solve import fit_residuals
 from planetias.model.dynamics import PARAMETER_NAMES
