@@ -324,9 +324,13 @@ def test_sigterm_exits_143_and_cleans_up(tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_during_an_integration_exits_130(tmp_path):
     out = tmp_path / "run"
+    # a transient over 40 revolutions integrates the whole record: about 19 s on an idle
+    # machine (a periodic run integrates one period and was over before the signal came)
     command = [sys.executable, "-m", "planetias.scenarios.cli", "run", "paper/sun_fault", "-q"]
+    command += ["--set", "simulation.steady_state=transient"]
+    command += ["--set", "simulation.carrier_revolutions=40"]
     process = subprocess.Popen([*command, "--out", str(out)], stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # model built, integrating (a run takes about 8 s here)
+    time.sleep(3.0)  # model built, integrating
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
