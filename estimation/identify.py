@@ -193,19 +193,6 @@ class Identifier:
         ref.update(encoder_offset=0.0, ias_offset=0.0)
         return ref
 
-    def line_alignment(self, data: MeasuredIAS, reference: dict) -> int:
-        """Whole lines to add to the recording's line numbers to align it with the model.
-
-        The encoder's line 0 sits anywhere on the carrier; the continuous ``encoder_offset``
-        unknown finds it within a fraction of a line, but the IAS holds content up to the
-        encoder's Nyquist order, so a start one line off lies in another basin. The period
-        average is shifted by whole lines within half a mesh cycle (beyond, the shift is a
-        relabelling of the sun teeth: the meshes repeat every mesh cycle) and compared with
-        the healthy model's orbit at the reference, with the amplitude fitted (the load); the
-        best shift is returned.
-        """
-        return self.coarse_search(data, reference, factors=None)[0]
-
     def coarse_search(self, data: MeasuredIAS, reference: dict, factors=None):
         """:func:`.preparation.coarse_search` of this identifier."""
         return coarse_search(self, data, reference, factors)

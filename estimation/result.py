@@ -313,7 +313,7 @@ class Identification:
         healthy fit [-].
     line_shift : int
         Whole encoder lines added to the recording's line numbers to align it with the model
-        (:meth:`~.identify.Identifier.line_alignment`) [-].
+        (:func:`~.preparation.coarse_search`) [-].
     adequacy : Adequacy or None
         Whether the best-fitting candidate explains the recording.
     best_candidate : str

@@ -345,11 +345,8 @@ class Simulator:
                 product /= norm
                 log_scale += math.log(norm)
                 x_p = x_p / norm
-        multipliers = np.linalg.eigvals(product)
-        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        multipliers = _multipliers(product, log_scale)
         if log_scale > 0.0:
-            magnitude = np.abs(multipliers) * math.exp(min(log_scale, 700.0))
-            multipliers = multipliers / np.abs(multipliers) * magnitude
             orbit_x0 = np.full(n, np.nan)
         else:
             orbit_x0 = np.linalg.solve(np.eye(n) - product, x_p)
@@ -375,11 +372,8 @@ class Simulator:
         n = self.model.n_states
         start = time.perf_counter()
         product, forced, log_scale = magnus_monodromy(self.model, p)
-        multipliers = np.linalg.eigvals(product)
-        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        multipliers = _multipliers(product, log_scale)
         if log_scale > 0.0:
-            magnitude = np.abs(multipliers) * math.exp(min(log_scale, 700.0))
-            multipliers = multipliers / np.abs(multipliers) * magnitude
             orbit_x0 = np.full(n, np.nan)
         else:
             resolvent = np.eye(n) - product
@@ -586,6 +580,17 @@ class Simulator:
             parameters=np.asarray(p, dtype=float),
             timings=timings,
         )
+
+
+def _multipliers(product: np.ndarray, log_scale: float) -> np.ndarray:
+    """Eigenvalues of a monodromy matrix whose norm ``e^log_scale`` was factored out,
+    sorted by decreasing modulus (the modulus restored, capped at e^700)."""
+    multipliers = np.linalg.eigvals(product)
+    multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+    if log_scale > 0.0:
+        magnitude = np.abs(multipliers) * math.exp(min(log_scale, 700.0))
+        multipliers = multipliers / np.abs(multipliers) * magnitude
+    return multipliers
 
 
 def _hermite(x, xp, fp, dp):
