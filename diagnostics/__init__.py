@@ -6,6 +6,12 @@ Signals are sampled at equal angles of the reference shaft (the carrier for the 
 """
 
 from .analysis import AbnormalAnalysis, analyze_abnormal
+from .carrier_diagnosis import (
+    CarrierDiagnosis,
+    analysis_length,
+    diagnose_carrier_ias,
+    periods_length,
+)
 from .encoder import EncoderIAS, ias_from_pulse_times, ias_quantization_bound, quantize_pulse_times
 from .encoder_artefacts import add_encoder_artefacts
 from .encoder_signals import encoder_channels
@@ -34,6 +40,7 @@ __all__ = [
     "WINDOWS",
     "AbnormalAnalysis",
     "AbnormalReconstruction",
+    "CarrierDiagnosis",
     "EncoderIAS",
     "GearOrdersCheck",
     "LineSpacingError",
@@ -49,12 +56,14 @@ __all__ = [
     "add_encoder_artefacts",
     "amplitudes_at_orders",
     "analytic_signal",
+    "analysis_length",
     "analyze_abnormal",
     "bin_offsets",
     "check_gear_orders",
     "check_pulse_train",
     "classify_condition",
     "commensurate_length",
+    "diagnose_carrier_ias",
     "difference_signal",
     "encoder_channels",
     "envelope",
@@ -71,6 +80,7 @@ __all__ = [
     "noise_by_kind",
     "order_spectrum",
     "pearson_kurtosis",
+    "periods_length",
     "quadrature_edges",
     "quantize_pulse_times",
     "reconstruct_abnormal",

@@ -18,19 +18,17 @@ from dataclasses import dataclass
 from typing import Any
 
 from .command_support import add_command, add_overrides_option, emit_json, jsonable, load_from_args
-from .commands_recording import (
-    add_pulse_options,
+from .commands_recording import add_pulse_options, say_report
+from .pulse_pipeline import (
     gear_protected_orders,
     minimum_pulses,
-    periods_length,
     process_pulses,
-    read_for_command,
-    say_report,
+    read_with_ppr,
     scenario_orders,
 )
 from .recording_checks import check_metadata, check_orders
 
-__all__ = ["Diagnosis", "analysis_length", "diagnose_ias", "register"]
+__all__ = ["diagnose_ias", "register"]
 
 #: Relative difference of the recording's mean speed from the scenario's that earns a warning.
 SPEED_TOLERANCE = 0.05
@@ -69,110 +67,13 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--out", metavar="DIR", help="write summary.json and figures here")
 
 
-@dataclass(frozen=True)
-class Diagnosis:
-    """What :func:`diagnose_ias` found on one IAS record.
+def diagnose_ias(speed, ppr: int, orders, *, uncorrected=None):
+    """:func:`~planetias.diagnostics.diagnose_carrier_ias` with a gear set's orders."""
+    from planetias.diagnostics import diagnose_carrier_ias
 
-    Attributes
-    ----------
-    analysis : AbnormalAnalysis
-        Spectra, reconstruction, kurtosis and SER.
-    verdict : Verdict
-        Label, reason and evidence.
-    indicators : dict
-        FM0, FM4, NA4, M6A, M8A of the TSA (None each when the record is shorter than one
-        TSA period), the TSA order and the periods averaged.
-    n_used : int
-        Leading samples analysed (:func:`analysis_length`).
-    orders : CharacteristicOrders
-        The gear set's orders.
-    """
-
-    analysis: Any
-    verdict: Any
-    indicators: dict
-    n_used: int
-    orders: Any
-
-
-def analysis_length(n: int, samples_per_rev: int, abnormal_order: float, mesh_order: float) -> int:
-    """Leading samples to analyse so that the orders fall on bins.
-
-    The longest multiple of the common period of ``O_as``, ``O_m`` and the revolution
-    (:func:`~planetias.diagnostics.commensurate_length`; every integer order, the encoder's
-    line-spacing error included, then lands on a bin) when that keeps half the record; else
-    of ``O_as`` and ``O_m`` only; else the whole record (the analysis then fits the lines).
-    """
-    from planetias.diagnostics import commensurate_length
-
-    whole = commensurate_length([abnormal_order, mesh_order], samples_per_rev)
-    if whole and (n // whole) * whole >= n / 2:
-        return (n // whole) * whole
-    periods = periods_length([abnormal_order, mesh_order], samples_per_rev)
-    if periods and n >= periods:
-        return (n // periods) * periods
-    return n
-
-
-def diagnose_ias(speed, ppr: int, orders, *, uncorrected=None) -> Diagnosis:
-    """The paper's chain, the TSA indicators and the verdict on one carrier IAS record.
-
-    Parameters
-    ----------
-    speed : ndarray
-        Carrier IAS on the encoder grid [rad/s], ``ppr`` samples per revolution.
-    ppr : int
-        Samples per revolution.
-    orders : CharacteristicOrders
-        From :func:`planetias.model.orders.characteristic_orders`.
-    uncorrected : ndarray, optional
-        The IAS before the line-spacing error was removed from ``speed``: the verdict reads
-        the periodic floor at the carrier harmonics from it (the correction keeps the error
-        at the gear orders, and removes it at the carrier harmonics it is measured at).
-
-    Notes
-    -----
-    The verdict leaves the harmonics of the sun's relative rotation (where every excitation
-    of the gear set lies) out of its noise floor, and takes the carrier harmonics as the
-    periodic nuisance (the encoder's line-spacing error repeats every revolution).
-    """
-    import numpy as np
-
-    from planetias import diagnostics as d
-
-    n_used = analysis_length(speed.size, ppr, orders.sun_fault, orders.mesh)
-    x = np.asarray(speed[:n_used], dtype=float)
-    analysis = d.analyze_abnormal(x, ppr, orders.sun_fault, orders.mesh)
-    verdict = d.classify_condition(
-        x,
-        ppr,
-        orders.sun_fault,
-        orders.mesh,
-        analysis=analysis,
-        floor_exclude_orders=[orders.sun_relative],
-        nuisance_order=1.0,
-        nuisance_spectrum=None
-        if uncorrected is None
-        else d.order_spectrum(np.asarray(uncorrected[:n_used], dtype=float), ppr),
+    return diagnose_carrier_ias(
+        speed, ppr, orders.sun_fault, orders.mesh, orders.sun_relative, uncorrected=uncorrected
     )
-    teeth = round(orders.mesh / orders.sun_relative)  # mesh cycles per relative sun turn: Zs
-    indicators: dict[str, Any] = {
-        "tsa_order": orders.sun_relative,
-        "tsa_periods": 0,
-        **dict.fromkeys(("fm0", "fm4", "na4", "m6a", "m8a")),
-    }
-    if x.size >= ppr / orders.sun_relative:
-        tsa = d.synchronous_average(x, ppr, orders.sun_relative)
-        difference = d.difference_signal(tsa.signal, teeth)
-        indicators.update(
-            tsa_periods=tsa.n_periods,
-            fm0=float(d.fm0(tsa.signal, teeth)),
-            fm4=float(d.fm4(difference)),
-            na4=float(d.na4(d.residual_signal(tsa.signal, teeth))),
-            m6a=float(d.m6a(difference)),
-            m8a=float(d.m8a(difference)),
-        )
-    return Diagnosis(analysis, verdict, indicators, n_used, orders)
 
 
 def _finite(value):
@@ -188,7 +89,7 @@ def diagnose_command(args) -> int:
         check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
     orders = scenario_orders(scenario)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
+    recording, ppr = read_with_ppr(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
     need, why = minimum_pulses(orders, ppr)
     with step("checking the pulse train", quiet=args.quiet):
@@ -239,8 +140,8 @@ def diagnose_command(args) -> int:
     return 0
 
 
-def _summary(scenario, processed, diagnosis: Diagnosis) -> dict:
-    a, v, o = diagnosis.analysis, diagnosis.verdict, diagnosis.orders
+def _summary(scenario, processed, diagnosis) -> dict:
+    a, v = diagnosis.analysis, diagnosis.verdict
     ias, ppr = processed.ias, processed.ppr
     mean_speed = float(ias.speed.mean())
     g = scenario.gearset
@@ -262,8 +163,8 @@ def _summary(scenario, processed, diagnosis: Diagnosis) -> dict:
         "revolutions_used": diagnosis.n_used / ppr,
         "mean_speed_rad_per_s": mean_speed,
         "scenario_carrier_speed_rad_per_s": expected,
-        "abnormal_order": o.sun_fault,
-        "mesh_order": o.mesh,
+        "abnormal_order": diagnosis.abnormal_order,
+        "mesh_order": diagnosis.mesh_order,
         "kurtosis_raw": float(a.kurtosis_raw),
         "kurtosis_reconstructed": float(a.kurtosis_reconstructed),
         "ser": [_finite(float(s)) for s in a.ser.values],
@@ -279,7 +180,7 @@ def _summary(scenario, processed, diagnosis: Diagnosis) -> dict:
     }
 
 
-def _figures(out, processed, diagnosis: Diagnosis, scenario) -> None:
+def _figures(out, processed, diagnosis, scenario) -> None:
     from .diagnostics_figures import (
         envelope_figure,
         ias_waveform_figure,
@@ -287,7 +188,8 @@ def _figures(out, processed, diagnosis: Diagnosis, scenario) -> None:
         reconstruction_figure,
     )
 
-    a, o, n = diagnosis.analysis, diagnosis.orders, diagnosis.n_used
+    a, n = diagnosis.analysis, diagnosis.n_used
+    o = scenario_orders(scenario)
     title = f"{processed.recording.source} ({scenario.name} orders): {diagnosis.verdict.label}"
     angle = processed.ias.angle[:n]
     ias_waveform_figure(

@@ -34,7 +34,8 @@ from .command_support import (
     jsonable,
     load_from_args,
 )
-from .commands_recording import add_pulse_options, process_pulses, read_for_command, say_report
+from .commands_recording import add_pulse_options, say_report
+from .pulse_pipeline import process_pulses, read_with_ppr
 from .recording_checks import check_metadata
 
 __all__ = ["register", "summary_document"]
@@ -226,7 +227,7 @@ def identify_command(args) -> int:
         raise UsageError(f"--max-iterations {args.max_iterations} must be >= 1")
     scenario = load_from_args(args)
     settings = _settings(args)
-    recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
+    recording, ppr = read_with_ppr(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
     processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
     say_report(processed, args.quiet or args.json)

@@ -6,23 +6,18 @@ artefacts, seeded) as CSV, NPZ or HDF5 by the suffix of FILE, and ``FILE.truth.j
 with what was simulated. ``ias RECORDING --out FILE`` turns a recording into the IAS on the
 encoder's equal-angle grid (elapsed-time method) after a quality check of the pulse train.
 
-:func:`process_pulses` is the part both ``ias`` and ``diagnose`` run: read, check, optionally
-repair and remove the line-spacing error, and compute the IAS.
+The simulation and its artefacts are :func:`~.recorder.record_scenario`'s; the pulse check and
+the IAS are :func:`~.pulse_pipeline.process_pulses`'s, which ``diagnose`` and ``identify`` run
+too.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import io
 import json
 import math
 import sys
-from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    import numpy as np
+from typing import Any
 
 from .command_support import (
     CommandFailed,
@@ -35,35 +30,18 @@ from .command_support import (
     positive_int,
     scenario_inputs,
 )
+from .pulse_pipeline import (
+    ProcessedPulses,
+    gear_protected_orders,
+    minimum_pulses,
+    noise_of,
+    process_pulses,
+    read_with_ppr,
+    report_summary,
+    scenario_orders,
+)
 
-__all__ = [
-    "ProcessedPulses",
-    "gear_protected_orders",
-    "minimum_pulses",
-    "periods_length",
-    "process_pulses",
-    "pulse_report_dict",
-    "register",
-    "scenario_orders",
-    "truth_document",
-]
-
-#: Indices listed per defect kind in the JSON report (the counts are always complete).
-_LISTED = 100
-
-#: Lines simulated beyond R revolutions by ``record``: one more interval, and both end pulses
-#: dropped.
-_END_LINES = 3
-
-#: Samples per encoder line simulated by ``record``. Edges found on the Hermite interpolant of
-#: one sample a line are off by 2.0e-4 rad/s rms of IAS on the paper's faulty set (7 % of the
-#: benchmark's noise), which biased an identified load by about 0.1 N m (2 standard
-#: deviations); at 4 samples a line it is 9.2e-6 rad/s (2 samples: 4.1e-5), measured against
-#: crossings on a 32-times finer integration. A noise-free recording at 4 samples a line sat
-#: 1.4e-5 rad/s rms from the identification's model at the truth, 1.7e-6 at 16 samples and
-#: 1.5e-6 at 32 (then the identification's own first-order crossings dominate); 16 costs no
-#: measurable time more on a 10-revolution record (one excitation period is integrated).
-_OVERSAMPLE = 16
+__all__ = ["add_pulse_options", "register", "say_report"]
 
 
 def register(subparsers: Any) -> None:
@@ -191,279 +169,6 @@ def add_pulse_options(parser) -> None:
     )
 
 
-# -- shared pipeline ------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ProcessedPulses:
-    """A checked pulse train and its IAS.
-
-    Attributes
-    ----------
-    recording : Recording
-        As read.
-    ppr : int
-        Pulses per revolution used.
-    report : PulseTrainReport
-        The quality check (``report.times`` holds the repaired train when repaired).
-    ias : EncoderIAS
-        The IAS from the (repaired) train.
-    line_error : LineSpacingError or None
-        The removed line-spacing error.
-    warnings : tuple of str
-        Defects left in the data, one line each.
-    """
-
-    recording: Any
-    ppr: int
-    report: Any
-    ias: Any
-    line_error: Any
-    warnings: tuple[str, ...]
-
-    def uncorrected_speed(self):
-        """The IAS [rad/s] without the line-spacing correction (None when none was made)."""
-        if self.line_error is None:
-            return None
-        from planetias.diagnostics import ias_from_pulse_times
-
-        train = self.report.times if self.report.repaired else self.recording.counter_values[0]
-        return ias_from_pulse_times(
-            train, self.ppr, clock_hz=self.recording.counter_values[1]
-        ).speed
-
-    def report_dict(self) -> dict:
-        """The quality report as plain JSON data (:func:`pulse_report_dict`)."""
-        return pulse_report_dict(self.report, self.line_error, self.recording)
-
-
-def gear_protected_orders(scenario, ppr: int) -> list[float]:
-    """Integer orders the line-spacing correction must keep for this gear set [cycles/rev].
-
-    Every excitation of the gear set repeats with the sun's rotation relative to the carrier,
-    so its content sits at the harmonics of ``O_s - O_c`` (4 for Table 2; they include the
-    abnormal and the mesh harmonics). Only integer orders are periodic in the line index and
-    so affected by the correction.
-    """
-    import numpy as np
-
-    base = scenario_orders(scenario)
-    harmonics = base.sun_relative * np.arange(1, int(ppr // 2 / base.sun_relative) + 1)
-    return [float(round(h)) for h in harmonics if abs(h - round(h)) < 1e-9]
-
-
-def process_pulses(
-    recording,
-    ppr: int,
-    *,
-    repair: bool = False,
-    remove_line_error: bool = False,
-    protect_orders=(),
-    min_pulses: int = 3,
-    min_pulses_reason: str = "",
-) -> ProcessedPulses:
-    """Check, optionally repair and correct, and turn a recording into IAS.
-
-    Parameters
-    ----------
-    recording : Recording
-        From :func:`~planetias.scenarios.recording_io.read_recording`.
-    ppr : int
-        Pulses per revolution.
-    repair : bool
-        Fill missing and drop doubled pulses (``check_pulse_train(repair=True)``).
-    remove_line_error : bool
-        Remove the line-spacing error (needs three whole revolutions), keeping
-        ``protect_orders``.
-    protect_orders : sequence of float
-        Orders the correction keeps [cycles/rev].
-    min_pulses : int
-        Fewest pulses accepted; ``min_pulses_reason`` says why in the message.
-
-    Raises
-    ------
-    ValueError
-        Bad input, one line: too few pulses, gaps (lost data), pulses that repeat with
-        another period than ``ppr``.
-    """
-    from planetias.diagnostics import (
-        check_pulse_train,
-        estimate_line_spacing_error,
-        ias_from_pulse_times,
-        remove_line_spacing_error,
-    )
-
-    source = recording.source
-    n = recording.n_pulses
-    if n < max(min_pulses, 3):
-        need = max(min_pulses, 3)
-        why = f" ({min_pulses_reason})" if min_pulses_reason else ""
-        raise ValueError(f"{source}: holds {n} pulses, fewer than the {need} needed{why}")
-    values, clock = recording.counter_values
-    _check_span(recording)
-    report = check_pulse_train(values, ppr, clock_hz=clock, repair=repair)
-    if not ppr_testable(n, ppr):
-        # check_pulse_train returns its best lag even when ppr lies beyond the lags it searches
-        # (up to half the record), where the gear's own period (a quarter turn for Table 2)
-        # wins: such a suggestion says nothing about ppr.
-        report = dataclasses.replace(report, suggested_ppr=None, ppr_correlation=float("nan"))
-    elif report.suggested_ppr is not None and report.suggested_ppr != ppr:
-        raise ValueError(
-            f"{source}: the pulse intervals repeat every {report.suggested_ppr} pulses, not "
-            f"every ppr={ppr} (correlation {report.ppr_correlation:.2f}): the pulses per "
-            "revolution found disagree with ppr"
-        )
-    if report.gap_intervals.size:
-        k = int(report.gap_intervals[0])
-        raise ValueError(
-            f"{source}: {report.gap_intervals.size} gap(s) in the pulse train, the first after "
-            f"pulse {k} (t = {recording.pulse_times[k]:.6g} s): lost data cannot be filled "
-            "and the angles after it are unknown; cut the recording there"
-        )
-    warnings = []
-    if report.irregular_intervals.size:
-        warnings.append(
-            f"{report.irregular_intervals.size} irregular interval(s), the first after pulse "
-            f"{int(report.irregular_intervals[0])}: not repairable, left as they are"
-        )
-    defects = _repairable(report)
-    if defects and not repair:
-        warnings.append(f"{defects} left as they are (the IAS spikes there): --repair fixes them")
-    train = report.times if repair else values
-    line_error = None
-    if remove_line_error:
-        try:
-            line_error = estimate_line_spacing_error(
-                train, ppr, clock_hz=clock, protect_orders=list(protect_orders)
-            )
-        except ValueError as error:
-            raise ValueError(f"{source}: --remove-line-error: {error}") from None
-        ias = remove_line_spacing_error(train, ppr, clock_hz=clock, estimate=line_error)
-    else:
-        ias = ias_from_pulse_times(train, ppr, clock_hz=clock)
-    return ProcessedPulses(recording, ppr, report, ias, line_error, tuple(warnings))
-
-
-#: Most pulse intervals a record may span per pulse it holds (a time of 1e300 s in a
-#: recording of seconds would make the pulse-train check allocate an array of its span).
-_SPAN_PER_PULSE = 100
-
-
-def _check_span(recording) -> None:
-    """Refuse a recording whose times span far more intervals than it has pulses.
-
-    Raises
-    ------
-    ValueError
-        Naming the first and last time and the span, in median pulse intervals.
-    """
-    import numpy as np
-
-    values, clock = recording.counter_values
-    times = np.asarray(values, dtype=np.float64) / (clock or 1.0)
-    times = times[np.isfinite(times)]
-    if times.size < 3:
-        return  # the pulse-train check reports it
-    steps = np.diff(times)
-    steps = steps[steps > 0]
-    if not steps.size:
-        return
-    span = (times.max() - times.min()) / float(np.median(steps))
-    limit = _SPAN_PER_PULSE * times.size + 10**6
-    if not span <= limit:
-        raise ValueError(
-            f"{recording.source}: the pulse times run from {times.min():.6g} s to "
-            f"{times.max():.6g} s, {span:.3g} median pulse intervals for {times.size} pulses "
-            f"(at most {limit:.3g} are checked): a time is wrong; cut the recording there"
-        )
-
-
-def ppr_testable(n_pulses: int, ppr: int) -> bool:
-    """Whether a record is long enough for ``check_pulse_train`` to test ``ppr``: its lag
-    search reaches half the record, so ``2 ppr + 2`` pulses."""
-    return n_pulses >= 2 * ppr + 2
-
-
-def report_summary(report) -> str:
-    """``report.summary()``, saying when the record was too short to test the PPR."""
-    text = report.summary()
-    if ppr_testable(report.n_pulses, report.ppr):
-        return text
-    return (
-        f"{text}\n  ppr not checked: {report.n_pulses} pulses, {2 * report.ppr + 2} needed to "
-        "test a once-per-revolution signature"
-    )
-
-
-def _repairable(report) -> str:
-    parts = []
-    if report.missing_intervals.size:
-        parts.append(
-            f"{int(report.missing_counts.sum())} missing pulse(s) in "
-            f"{report.missing_intervals.size} interval(s), the first after pulse "
-            f"{int(report.missing_intervals[0])}"
-        )
-    if report.doubled_indices.size:
-        parts.append(
-            f"{report.doubled_indices.size} doubled pulse(s), the first at pulse "
-            f"{int(report.doubled_indices[0])}"
-        )
-    return " and ".join(parts)
-
-
-def pulse_report_dict(report, line_error=None, recording=None) -> dict:
-    """A ``PulseTrainReport`` (and the line-spacing correction) as plain JSON data.
-
-    Index lists hold at most the first 100 entries; the ``*_count`` keys are complete.
-    """
-    import numpy as np
-
-    def listed(idx) -> list[int]:
-        return [int(i) for i in idx[:_LISTED]]
-
-    speeds = report.revolution_speed
-    out = {
-        "ok": bool(report.ok),
-        "n_pulses": report.n_pulses,
-        "ppr": report.ppr,
-        "missing_intervals": listed(report.missing_intervals),
-        "missing_intervals_count": int(report.missing_intervals.size),
-        "missing_pulses_count": int(report.missing_counts.sum()),
-        "doubled_pulses": listed(report.doubled_indices),
-        "doubled_pulses_count": int(report.doubled_indices.size),
-        "gaps": listed(report.gap_intervals),
-        "gaps_count": int(report.gap_intervals.size),
-        "irregular_intervals": listed(report.irregular_intervals),
-        "irregular_intervals_count": int(report.irregular_intervals.size),
-        "whole_revolutions": int(speeds.size),
-        "mean_revolution_speed_rad_per_s": float(speeds.mean()) if speeds.size else None,
-        "speed_drift_percent": (
-            float(report.speed_drift_percent) if np.isfinite(report.speed_drift_percent) else None
-        ),
-        "suggested_ppr": report.suggested_ppr,
-        "ppr_checked": ppr_testable(report.n_pulses, report.ppr),
-        "ppr_correlation": (
-            float(report.ppr_correlation) if np.isfinite(report.ppr_correlation) else None
-        ),
-        "repaired": bool(report.repaired),
-        "removed_pulses_count": int(report.removed_indices.size),
-        "inserted_pulses_count": int(report.inserted_positions.size),
-        "summary": report_summary(report),
-    }
-    if recording is not None:
-        out["source"] = recording.source
-        out["clock_hz"] = recording.clock_frequency
-    out["line_spacing_error"] = (
-        None
-        if line_error is None
-        else {
-            "removed": True,
-            "rms_percent": line_error.rms_percent,
-            "revolutions_averaged": line_error.n_revolutions,
-            "protected_orders_count": int(line_error.protected_orders.size),
-        }
-    )
-    return out
-
-
 def say_report(processed: ProcessedPulses, quiet: bool) -> None:
     """The quality report on stderr (unless quiet) and every warning (always)."""
     if not quiet:
@@ -479,135 +184,14 @@ def say_report(processed: ProcessedPulses, quiet: bool) -> None:
         print(f"planetias: warning: {processed.recording.source}: {warning}", file=sys.stderr)
 
 
-def read_for_command(
-    path: str, ppr: int | None, default_ppr: int | None = None, channel: str | None = None
-):
-    """Read a recording (``--channel``) and settle its PPR (the file's, ``--ppr``, else
-    ``default_ppr``)."""
-    from .recording_io import read_recording
-
-    recording = read_recording(path, ppr=ppr, channel=channel)
-    chosen = recording.ppr if recording.ppr is not None else default_ppr
-    if chosen is None:
-        raise ValueError(
-            f"{path}: the recording does not say its pulses per revolution: give --ppr N"
-        )
-    return recording, chosen
-
-
-# -- record ---------------------------------------------------------------------------------
-def truth_document(
-    scenario, seed: int, recording, out: Path, revolutions: float, fmt: str | None = None
-) -> dict:
-    """What ``FILE.truth.json`` says about a simulated recording (plain JSON data)."""
-    from planetias import __version__
-
-    p = scenario.parameters
-    fault, ecc = p.condition.sun_fault, p.condition.sun_eccentricity
-    g = p.gearset
-    orders = scenario_orders(scenario)
-    ratio = 1.0 + g.ring_teeth / g.sun_teeth
-    e = scenario.encoder
-    return {
-        "scenario": scenario.name,
-        "source": scenario.source,
-        "overrides": list(scenario.overrides),
-        "condition": {
-            "label": p.condition.label,
-            "sun_fault": None
-            if fault is None
-            else {
-                "tooth": fault.tooth,
-                "kind": fault.kind,
-                "stiffness_loss": fault.stiffness_loss,
-            },
-            "sun_eccentricity": None
-            if ecc is None
-            else {
-                "model": ecc.model,
-                "depth": ecc.depth,
-                "phase_deg": math.degrees(ecc.phase),
-                "eccentricity_um": ecc.eccentricity * 1e6,
-            },
-        },
-        "operating": {
-            "input_speed_rpm": p.operating.input_speed * 60 / (2 * math.pi),
-            "load_torque_Nm": p.operating.load_torque,
-            "carrier_speed_rad_per_s": p.operating.input_speed / ratio,
-        },
-        "torque_balance": p.options.torque_balance,
-        "orders": {
-            "abnormal": orders.sun_fault,
-            "mesh": orders.mesh,
-            "sun_relative": orders.sun_relative,
-        },
-        "encoder": {
-            "ppr": e.ppr,
-            "counter_clock_Hz": e.counter_clock_Hz,
-            "line_error_rms_rad": e.line_error_rms_rad,
-            "timing_jitter_s": e.timing_jitter_s,
-            "ias_noise_rad_per_s": e.ias_noise_rad_per_s,
-            "line_pattern_seed": e.line_pattern_seed,
-            "line_error_file": e.line_error_file,
-        },
-        "seed": seed,
-        "recording": {
-            "file": out.name,
-            "format": fmt or out.suffix.lower().lstrip("."),
-            "pulses": recording.n_pulses,
-            "carrier_revolutions": revolutions,
-            "first_pulse_line": 2,
-            "ticks": recording.ticks is not None,
-        },
-        "planetias_version": __version__,
-    }
-
-
-def recorder_pulse_times(scenario, quiet: bool = True) -> np.ndarray:
-    """The ideal edge times ``planetias record`` starts from [s]: R * PPR + 1 of them.
-
-    The scenario is simulated (periodic steady state, ``Solution.carrier_pulse_times``) over
-    R * PPR + 3 lines at ``_OVERSAMPLE`` samples a line, and every ``_OVERSAMPLE``-th crossing
-    kept: the edges are interpolated (Hermite) between samples, and a fault's IAS has content
-    up to the encoder's Nyquist order. Both end pulses are dropped (a crossing beyond the
-    record's last sample, where the carrier lags under load, is extrapolated), so the first
-    edge is line 2 and the R * PPR intervals span R revolutions.
-
-    Raises
-    ------
-    SimulationError
-        The simulation failed (an unstable orbit included).
-    """
-    from .simulation_report import simulate_scenario
-
-    ppr = scenario.encoder.ppr
-    revolutions = scenario.simulation.carrier_revolutions
-    # Not through the loader: the schema's and the memory estimate's limits apply to the
-    # scenario as given, and the estimate already counts these samples a line
-    # (feasibility.RECORD_OVERSAMPLE).
-    padded = dataclasses.replace(
-        scenario,
-        simulation=dataclasses.replace(
-            scenario.simulation,
-            carrier_revolutions=revolutions + _END_LINES / ppr,
-            samples_per_revolution=ppr * _OVERSAMPLE,
-        ),
-        encoder=dataclasses.replace(scenario.encoder, ppr=ppr * _OVERSAMPLE),
-    )
-    run = simulate_scenario(padded, quiet=quiet, floquet=False)
-    return run.solution.carrier_pulse_times()[_OVERSAMPLE - 1 :: _OVERSAMPLE][1:-1]
-
-
 def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
 
     from .atomic import atomic_write_files
-    from .line_error_file import load_line_errors
-    from .progress import step
-    from .recording_checks import gearset_metadata
-    from .recording_io import format_of, recording_bytes, simulated_recording
-    from .write_formats import FORMAT_NAMES, sampled_form
+    from .recorder import record_scenario
+    from .recording_io import format_of, recording_bytes
+    from .write_formats import FORMAT_NAMES
 
     out = check_output_file(args.out, inputs=scenario_inputs(args))
     fmt = FORMAT_NAMES[args.format] if args.format else format_of(out)
@@ -624,73 +208,32 @@ def record_command(args) -> int:
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed {args.seed} must be a non-negative integer")
     scenario = load_from_args(args)
-    seed = scenario.encoder.seed if args.seed is None else args.seed
-    ppr = scenario.encoder.ppr
-    e = scenario.encoder
-    line_offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, ppr)
-    revolutions = scenario.simulation.carrier_revolutions
-    truth_name = f"{out.name}.truth.json"
-    truth_path = out.with_name(truth_name)
+    truth_path = out.with_name(f"{out.name}.truth.json")
     try:
-        edges = recorder_pulse_times(scenario, quiet=args.quiet)
+        recorded = record_scenario(
+            scenario,
+            args.seed,
+            sample_rate=rate,
+            signal=args.signal,
+            noise=args.noise,
+            rise_time=args.rise_time,
+            truth_name=truth_path.name,
+            quiet=args.quiet,
+        )
     except SimulationError as error:  # UnstableOrbitError included
         raise CommandFailed(str(error)) from None
-    with step("adding the encoder artefacts", quiet=args.quiet):
-        try:
-            recording = simulated_recording(
-                edges,
-                ppr,
-                counter_clock_Hz=None if rate is not None else e.counter_clock_Hz,
-                line_error_rms_rad=e.line_error_rms_rad,
-                timing_jitter_s=e.timing_jitter_s,
-                ias_noise_rad_per_s=e.ias_noise_rad_per_s,
-                seed=seed,
-                line_pattern_seed=e.line_pattern_seed,
-                line_offsets=line_offsets,
-                source=f"planetias record {scenario.name}",
-                metadata={
-                    "scenario": scenario.name,
-                    "seed": seed,
-                    "truth": truth_name,
-                    "first_pulse_line": 2,  # see recorder_pulse_times
-                    "gearset": gearset_metadata(scenario),
-                },
-            )
-            sampled = None
-            if rate is not None:
-                sampled = sampled_form(
-                    recording,
-                    rate,
-                    kind=args.signal,
-                    noise=args.noise,
-                    rise_time=args.rise_time,
-                    seed=seed,
-                )
-        except ValueError as error:
-            raise ValueError(f"{scenario.source}: encoder: {error}") from None
-        truth = truth_document(scenario, seed, recording, out, revolutions, fmt)
-        if sampled is not None:
-            truth["recording"]["sampled"] = {
-                "sample_rate_hz": rate,
-                "signal": args.signal,
-                "noise_fraction_of_amplitude": args.noise,
-                "rise_time_s": args.rise_time,
-                "start_time_s": sampled.start_time,
-                "samples": int(sampled.channels.shape[1]),
-                "channels": ["A", "B", "Z"],
-                "index_line": 0,
-                "counter": "none: the DAQ's samples replace the counter",
-            }
-        data = recording_bytes(recording, fmt, sampled)
+    truth = recorded.truth(out, fmt)
+    data = recording_bytes(recorded.recording, fmt, recorded.sampled)
     truth_text = json.dumps(truth, indent=2, allow_nan=False) + "\n"
     atomic_write_files({out: data, truth_path: truth_text.encode("utf-8")})
     if args.json:
         emit_json({"written": [str(out), str(truth_path)], "truth": truth})
     elif not args.quiet:
-        form = "" if sampled is None else f", sampled at {rate:g} Hz ({args.signal})"
+        form = "" if recorded.sampled is None else f", sampled at {rate:g} Hz ({args.signal})"
+        revolutions = scenario.simulation.carrier_revolutions
         print(
-            f"wrote {out} ({recording.n_pulses} pulses{form}, {revolutions:g} carrier "
-            f"revolutions, {truth['condition']['label']}, seed {seed}) and {truth_path}"
+            f"wrote {out} ({recorded.recording.n_pulses} pulses{form}, {revolutions:g} carrier "
+            f"revolutions, {truth['condition']['label']}, seed {recorded.seed}) and {truth_path}"
         )
     return 0
 
@@ -725,64 +268,12 @@ def _protect_orders(args, ppr: int) -> tuple[list[float], Any]:
     return [], None
 
 
-def periods_length(orders, samples_per_rev: int) -> int | None:
-    """Shortest length [samples] holding whole periods of every order (not of a revolution)."""
-    from fractions import Fraction
-
-    length = 1
-    for order in orders:
-        o = Fraction(order).limit_denominator(10**4)
-        if abs(float(o) - order) > 1e-12 * max(1.0, order):
-            return None
-        need = o.denominator * samples_per_rev
-        step = need // math.gcd(o.numerator, need)
-        length = length * step // math.gcd(length, step)
-    return length
-
-
-def minimum_pulses(orders, ppr: int) -> tuple[int, str]:
-    """Fewest pulses the gear orders need, and why: one abnormal period in whole samples.
-
-    The abnormal lines are read on bins, which needs whole periods of ``O_as`` and ``O_m`` in
-    whole samples: ``ppr / O_as`` samples when that is an integer, else their common period
-    (625 samples = 3 abnormal periods for Table 2 at 2500 PPR, 2500 / 12 not being whole).
-
-    Parameters
-    ----------
-    orders : CharacteristicOrders
-        The gear set's orders (``sun_fault`` is ``O_as``, ``mesh`` is ``O_m``).
-    ppr : int
-        Pulses per revolution.
-    """
-    length = periods_length([orders.sun_fault, orders.mesh], ppr)
-    if length is None:  # orders that are no close fraction: one abnormal period at least
-        length = math.ceil(ppr / orders.sun_fault)
-    periods = length * orders.sun_fault / ppr
-    return length + 1, (
-        f"one abnormal period (order {orders.sun_fault:g}) in whole samples with the mesh "
-        f"order {orders.mesh:g}: {length} intervals = {periods:g} abnormal period(s) at "
-        f"ppr={ppr}"
-    )
-
-
-def scenario_orders(scenario):
-    """The characteristic orders of a scenario's gear set (Table 2)."""
-    from planetias.model.orders import characteristic_orders
-
-    g = scenario.gearset
-    return characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
-
-
 def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dict | None:
-    """The IAS noise by kind (white, fixed in angle, drift) of a processed recording, said on
-    stderr unless quiet; None for fewer than two revolutions."""
-    from planetias.diagnostics import noise_by_kind
-
-    values, clock = processed.recording.counter_values
-    train = processed.report.times if processed.report.repaired else values
-    if len(train) < 2 * processed.ppr + 1:
+    """The IAS noise by kind of a processed recording (:func:`~.pulse_pipeline.noise_of`),
+    said on stderr unless quiet; None for fewer than two revolutions."""
+    noise = noise_of(processed, protect_orders)
+    if noise is None:
         return None
-    noise = noise_by_kind(train, processed.ppr, clock_hz=clock, protect_orders=protect_orders)
     if not quiet:
         kept = " (gear orders left out)" if len(protect_orders) else ""
         print(
@@ -831,7 +322,7 @@ def ias_command(args) -> int:
     fmt = {".npz": "npz", ".csv": "csv"}.get(out.suffix.lower())
     if fmt is None:
         raise ValueError(f"{out}: unknown IAS suffix {out.suffix or '(none)'!r}; use .npz or .csv")
-    recording, ppr = read_for_command(args.recording, args.ppr, channel=args.channel)
+    recording, ppr = read_with_ppr(args.recording, args.ppr, channel=args.channel)
     protect, scenario = _protect_orders(args, ppr)
     need, why = (3, "") if scenario is None else minimum_pulses(scenario_orders(scenario), ppr)
     with step("checking the pulse train", quiet=args.quiet):

@@ -1,0 +1,101 @@
+"""The JSON documents of a diagnosis and an identification (``summary.json``,
+``identification.json``, and what ``--json`` prints)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ["SPEED_TOLERANCE", "diagnosis_document", "identification_document"]
+
+#: Relative difference of the recording's mean speed from the scenario's that earns a caveat.
+SPEED_TOLERANCE = 0.05
+
+
+def _finite(value):
+    return None if value is None or not math.isfinite(value) else float(value)
+
+
+def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, notes) -> dict:
+    """What ``planetias diagnose`` reports (plain JSON data).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    processed : ProcessedPulses or None
+        The pulse train (None when IAS samples were given).
+    carrier : CarrierDiagnosis
+    speed : ndarray
+        The analysed IAS [rad/s].
+    ppr : int
+    check : GearOrdersCheck or None
+        Whether the recording's lines are the scenario's gear set's; a mismatch withholds
+        the verdict (``inconclusive``, the chain's own in ``verdict_withheld``).
+    notes : list of str
+        What the recording's metadata said that may differ from the scenario.
+    """
+    from planetias.scenarios.command_support import jsonable
+
+    a, v = carrier.analysis, carrier.verdict
+    mean_speed = float(speed.mean())
+    g = scenario.gearset
+    expected = scenario.parameters.operating.input_speed / (1.0 + g.ring_teeth / g.sun_teeth)
+    caveats = [] if processed is None else list(processed.warnings)
+    if abs(mean_speed / expected - 1) > SPEED_TOLERANCE:
+        off = 100 * (mean_speed / expected - 1)
+        caveats.append(
+            f"mean carrier speed {mean_speed:.4g} rad/s is {off:+.1f} % off the scenario's "
+            f"{expected:.4g} rad/s (another operating point, or ppr={ppr} wrong: "
+            f"ppr={ppr * mean_speed / expected:.0f} would match)"
+        )
+    doc: dict[str, Any] = {
+        "recording": "<IAS samples>" if processed is None else processed.recording.source,
+        "scenario": scenario.name,
+        "ppr": ppr,
+        "pulses": None if processed is None else processed.recording.n_pulses,
+        "samples_used": carrier.n_used,
+        "revolutions_used": carrier.n_used / ppr,
+        "mean_speed_rad_per_s": mean_speed,
+        "scenario_carrier_speed_rad_per_s": expected,
+        "abnormal_order": carrier.abnormal_order,
+        "mesh_order": carrier.mesh_order,
+        "kurtosis_raw": float(a.kurtosis_raw),
+        "kurtosis_reconstructed": float(a.kurtosis_reconstructed),
+        "ser": [_finite(float(s)) for s in a.ser.values],
+        "ser_harmonics": list(a.ser.harmonics),
+        "ser_sidebands_per_side": a.ser.n_sidebands,
+        "reconstruction_method": a.reconstruction.method,
+        "indicators": carrier.indicators,
+        "verdict": v.label,
+        "verdict_reason": v.reason,
+        "verdict_evidence": jsonable(v.evidence),
+        "caveats": caveats,
+        "notes": list(notes),
+        "pulse_report": None if processed is None else processed.report_dict(),
+        "gear_orders_check": None if check is None else jsonable(check),
+    }
+    if check is not None and check.consistent is False:
+        # the chain's numbers stand; the verdict does not: the orders it read are another
+        # gear set's
+        doc["verdict_withheld"] = doc["verdict"]
+        doc["verdict"] = "inconclusive"
+        doc["verdict_reason"] = f"the recording does not match the scenario: {check.reason}"
+    return doc
+
+
+def identification_document(result, recording_source: str, scenario_name: str) -> dict:
+    """``identification.json``: the result's summary with where it came from."""
+    out = result.summary()
+    tooth = out.pop("fault_tooth")
+    out["recording_quality"] = out.pop("recording", None)
+    return {
+        "recording": recording_source,
+        "scenario": scenario_name,
+        "verdict": out.pop("verdict"),
+        "tooth_stiffness_loss": out.pop("tooth_stiffness_loss"),
+        "eccentricity_depth": out.pop("eccentricity_depth"),
+        "eccentricity_phase_deg": out.pop("eccentricity_phase_deg"),
+        "fault_tooth": tooth["value"] if tooth["value"] is None else int(tooth["value"]),
+        "fault_tooth_detail": tooth,
+        **out,
+    }

@@ -1,0 +1,244 @@
+"""A scenario's simulated encoder recording, its truth, and the bytes of its file.
+
+:func:`record_scenario` is what ``planetias record`` does: simulate the scenario's edges
+(:func:`planetias.model.encoder_edges.ideal_edge_times`), add the scenario's encoder artefacts
+(the encoder's own line pattern, then the seeded jitter, noise and counter quantization), and
+describe what was simulated in a truth document. Optionally the edges become the A/B/Z channels
+a DAQ would have sampled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["SIGNALS", "RecordedScenario", "record_scenario", "truth_document"]
+
+#: Forms of a sampled channel (``record --signal``).
+SIGNALS = ("ttl", "sine")
+
+
+@dataclass(frozen=True)
+class RecordedScenario:
+    """A simulated recording and what it was simulated from.
+
+    Attributes
+    ----------
+    recording : Recording
+        The edge times (with ticks when the scenario's encoder has a counter clock).
+    sampled : SampledForm or None
+        The A/B/Z channels, when a sample rate was given.
+    scenario : Scenario
+        What was simulated.
+    seed : int
+        Seed of the noise, jitter and quantization.
+    sampling : dict or None
+        The sampled form's settings (rate [Hz], signal, noise fraction, rise time [s]).
+    """
+
+    recording: Any
+    sampled: Any
+    scenario: Any
+    seed: int
+    sampling: dict | None = None
+
+    def truth(self, out: Path | str, fmt: str | None = None) -> dict:
+        """The truth document for this recording written as ``out`` (plain JSON data)."""
+        out = Path(out)
+        doc = truth_document(
+            self.scenario,
+            self.seed,
+            self.recording,
+            out,
+            self.scenario.simulation.carrier_revolutions,
+            fmt,
+        )
+        if self.sampled is not None:
+            doc["recording"]["sampled"] = {
+                **(self.sampling or {}),
+                "start_time_s": self.sampled.start_time,
+                "samples": int(self.sampled.channels.shape[1]),
+                "channels": ["A", "B", "Z"],
+                "index_line": 0,
+                "counter": "none: the DAQ's samples replace the counter",
+            }
+        return doc
+
+
+def record_scenario(
+    scenario,
+    seed: int | None = None,
+    *,
+    sample_rate: float | None = None,
+    signal: str = "ttl",
+    noise: float = 0.0,
+    rise_time: float = 0.0,
+    truth_name: str | None = None,
+    quiet: bool = True,
+) -> RecordedScenario:
+    """Simulate a scenario and record it with its encoder.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its ``encoder`` section sets the artefacts).
+    seed : int, optional
+        Seed of the noise, jitter and quantization (default the scenario's
+        ``encoder.seed``); the line pattern is the encoder's own, the same for every seed.
+    sample_rate : float, optional
+        Also form the A/B/Z channels a DAQ sampling at this rate would hold [Hz]; the
+        counter is then left out (the samples replace it).
+    signal : {'ttl', 'sine'}
+        Sampled channels: a 0-1 V square wave or a 1 Vpp sine.
+    noise : float
+        Sampled channels: rms white noise as a fraction of the amplitude [-].
+    rise_time : float
+        Sampled TTL channels: duration of each edge's ramp [s].
+    truth_name : str, optional
+        The truth file's name, stored in the recording's metadata.
+    quiet : bool
+        No progress on stderr.
+
+    Raises
+    ------
+    ValueError
+        A bad setting, naming it and its value.
+    SimulationError
+        The simulation failed (an unstable orbit included).
+    """
+    from planetias.model.dynamics import PlanetaryModel
+    from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
+
+    from .line_error_file import load_line_errors
+    from .progress import step
+    from .recording_checks import gearset_metadata
+    from .recording_io import simulated_recording
+    from .write_formats import sampled_form
+
+    if seed is not None and (isinstance(seed, bool) or int(seed) != seed or seed < 0):
+        raise ValueError(f"seed={seed!r} must be a non-negative integer")
+    if sample_rate is not None and not (math.isfinite(sample_rate) and sample_rate > 0):
+        raise ValueError(f"sample_rate={sample_rate!r} must be a positive number [Hz]")
+    if signal not in SIGNALS:
+        raise ValueError(f"signal={signal!r} is not one of {list(SIGNALS)}")
+    if not (math.isfinite(noise) and noise >= 0):
+        raise ValueError(f"noise={noise!r} must be a number >= 0")
+    if not (math.isfinite(rise_time) and rise_time >= 0):
+        raise ValueError(f"rise_time={rise_time!r} must be a number >= 0 [s]")
+    e = scenario.encoder
+    seed = e.seed if seed is None else int(seed)
+    offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, e.ppr)
+    with step("building the model", quiet=quiet):
+        model = PlanetaryModel(scenario.parameters)
+    revolutions = scenario.simulation.carrier_revolutions
+    with step(f"simulating {revolutions:g} carrier revolutions", quiet=quiet):
+        edges = ideal_edge_times(model, scenario.simulation, e.ppr)
+    with step("adding the encoder artefacts", quiet=quiet):
+        metadata = {
+            "scenario": scenario.name,
+            "seed": seed,
+            "first_pulse_line": FIRST_EDGE_LINE,
+            "gearset": gearset_metadata(scenario),
+        }
+        if truth_name is not None:
+            metadata["truth"] = truth_name
+        try:
+            recording = simulated_recording(
+                edges,
+                e.ppr,
+                counter_clock_Hz=None if sample_rate is not None else e.counter_clock_Hz,
+                line_error_rms_rad=e.line_error_rms_rad,
+                timing_jitter_s=e.timing_jitter_s,
+                ias_noise_rad_per_s=e.ias_noise_rad_per_s,
+                seed=seed,
+                line_pattern_seed=e.line_pattern_seed,
+                line_offsets=offsets,
+                source=f"planetias record {scenario.name}",
+                metadata=metadata,
+            )
+            sampled = sampling = None
+            if sample_rate is not None:
+                sampled = sampled_form(
+                    recording, sample_rate, kind=signal, noise=noise, rise_time=rise_time, seed=seed
+                )
+                sampling = {
+                    "sample_rate_hz": sample_rate,
+                    "signal": signal,
+                    "noise_fraction_of_amplitude": noise,
+                    "rise_time_s": rise_time,
+                }
+        except ValueError as error:
+            raise ValueError(f"{scenario.source}: encoder: {error}") from None
+    return RecordedScenario(recording, sampled, scenario, seed, sampling)
+
+
+def truth_document(
+    scenario, seed: int, recording, out: Path, revolutions: float, fmt: str | None = None
+) -> dict:
+    """What ``FILE.truth.json`` says about a simulated recording (plain JSON data)."""
+    from planetias import __version__
+    from planetias.model.encoder_edges import FIRST_EDGE_LINE
+
+    from .pulse_pipeline import scenario_orders
+
+    p = scenario.parameters
+    fault, ecc = p.condition.sun_fault, p.condition.sun_eccentricity
+    g = p.gearset
+    orders = scenario_orders(scenario)
+    ratio = 1.0 + g.ring_teeth / g.sun_teeth
+    e = scenario.encoder
+    return {
+        "scenario": scenario.name,
+        "source": scenario.source,
+        "overrides": list(scenario.overrides),
+        "condition": {
+            "label": p.condition.label,
+            "sun_fault": None
+            if fault is None
+            else {
+                "tooth": fault.tooth,
+                "kind": fault.kind,
+                "stiffness_loss": fault.stiffness_loss,
+            },
+            "sun_eccentricity": None
+            if ecc is None
+            else {
+                "model": ecc.model,
+                "depth": ecc.depth,
+                "phase_deg": math.degrees(ecc.phase),
+                "eccentricity_um": ecc.eccentricity * 1e6,
+            },
+        },
+        "operating": {
+            "input_speed_rpm": p.operating.input_speed * 60 / (2 * math.pi),
+            "load_torque_Nm": p.operating.load_torque,
+            "carrier_speed_rad_per_s": p.operating.input_speed / ratio,
+        },
+        "torque_balance": p.options.torque_balance,
+        "orders": {
+            "abnormal": orders.sun_fault,
+            "mesh": orders.mesh,
+            "sun_relative": orders.sun_relative,
+        },
+        "encoder": {
+            "ppr": e.ppr,
+            "counter_clock_Hz": e.counter_clock_Hz,
+            "line_error_rms_rad": e.line_error_rms_rad,
+            "timing_jitter_s": e.timing_jitter_s,
+            "ias_noise_rad_per_s": e.ias_noise_rad_per_s,
+            "line_pattern_seed": e.line_pattern_seed,
+            "line_error_file": e.line_error_file,
+        },
+        "seed": seed,
+        "recording": {
+            "file": out.name,
+            "format": fmt or out.suffix.lower().lstrip("."),
+            "pulses": recording.n_pulses,
+            "carrier_revolutions": revolutions,
+            "first_pulse_line": FIRST_EDGE_LINE,
+            "ticks": recording.ticks is not None,
+        },
+        "planetias_version": __version__,
+    }
