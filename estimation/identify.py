@@ -24,6 +24,7 @@ starts from the wrong place and the recording decides.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 from dataclasses import dataclass, field
@@ -63,6 +64,8 @@ __all__ = [
     "candidate_fit",
     "identify",
 ]
+
+log = logging.getLogger(__name__)
 
 MODES = ("periodic", "multiple_shooting")
 
@@ -246,6 +249,12 @@ class Identifier:
         if "mesh_stiffness_factor" in nuisance:
             factors = np.geomspace(1.0 / FACTOR_RANGE, FACTOR_RANGE, FACTOR_GRID)
         shift, factor, load = self.coarse_search(data, ref, factors)
+        log.info(
+            "coarse search: line shift %d, mesh stiffness factor %.4g, load %.4g N m",
+            shift,
+            factor,
+            load,
+        )
         if "encoder_offset" not in nuisance:
             shift = 0
         ref["mesh_stiffness_factor"] = factor
@@ -257,6 +266,7 @@ class Identifier:
             raw = dataclasses.replace(raw, end_line=raw.end_line + shift)
         average = data.periodic_average(self.lines)
         floor = self.numerical_floor(np.array([ref[n] for n in PARAMETER_NAMES]))
+        log.info("numerical floor of the prediction: %.3g rad/s rms", floor["total"])
         fits: dict[str, CandidateFit] = {}
         notes: dict = {
             "model_floor": floor,
@@ -277,6 +287,14 @@ class Identifier:
             fit = candidate_fit(name, res, outcome, tooth_of(best), tried, time.perf_counter() - t0)
             fit = dataclasses.replace(fit, iterations=total)
             fits[name] = fit
+            log.info(
+                "%s fit: %s after %d iterations, chi2 %.6g, %.1f s",
+                name,
+                "converged" if fit.converged else "not converged",
+                total,
+                fit.chi_square,
+                fit.seconds,
+            )
             return res, outcome, fit
 
         def start(label, unknowns, reference, values, warm):

@@ -85,9 +85,7 @@ def load_scenario(name_or_path: Any, overrides: Iterable[str] | None = None):
     if isinstance(name_or_path, Scenario):
         return name_or_path.with_overrides(overrides) if overrides else name_or_path
     if not isinstance(name_or_path, str | os.PathLike):
-        raise TypeError(
-            f"scenario={name_or_path!r} must be a Scenario, a shipped name or a path"
-        )
+        raise TypeError(f"scenario={name_or_path!r} must be a Scenario, a shipped name or a path")
     return load(name_or_path, overrides=overrides)
 
 
@@ -127,7 +125,7 @@ def mesh_stiffness(scenario, samples: int = 2048) -> MeshStiffness:
     return MeshStiffness(scenario, angle, np.asarray(sun), np.asarray(ring))
 
 
-# -- simulation -------------------------------------------------------------------------------------
+# -- simulation -------------------------------------------------------------------------------
 def simulate(scenario, *, floquet: bool = True, quiet: bool = True) -> Simulation:
     """Simulate a scenario from its periodic steady state (or its transient, as it says).
 

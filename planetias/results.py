@@ -261,7 +261,9 @@ class Identification:
         mean = float(np.mean(curves["measured"]))
         what = "period average" if self.result.mode == "periodic" else "record"
         ax.plot(angle, curves["measured"] - mean, lw=0.7, color="0.35", label=f"measured ({what})")
-        ax.plot(angle, curves["predicted"] - mean, lw=0.8, color="C3", label=f"{self.verdict} model")
+        ax.plot(
+            angle, curves["predicted"] - mean, lw=0.8, color="C3", label=f"{self.verdict} model"
+        )
         ax.set_xlabel("carrier angle [rad]")
         ax.set_ylabel("carrier IAS − mean [rad/s]")
         ax.set_xlim(angle[0], angle[-1])
@@ -311,7 +313,7 @@ class Comparison:
 
 @dataclass(frozen=True)
 class MeshStiffness:
-    """The sun-planet and ring-planet mesh stiffness of a scenario (:func:`planetias.mesh_stiffness`).
+    """Each planet's mesh stiffness over a carrier revolution (:func:`planetias.mesh_stiffness`).
 
     Attributes
     ----------

@@ -203,8 +203,24 @@ def _run(argv: list[str]) -> int:
     return code if interrupted is None else interrupted
 
 
+def _logging(verbosity: int) -> None:
+    """Library log records on stderr: warnings always, -v steps, -vv details."""
+    import logging
+
+    logger = logging.getLogger("planetias")
+    level = logging.WARNING if verbosity <= 0 else logging.INFO if verbosity == 1 else logging.DEBUG
+    logger.setLevel(level)
+    if not any(getattr(h, "_planetias_cli", False) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter(f"{PROG}: %(levelname)s: %(name)s: %(message)s"))
+        handler._planetias_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+        logger.propagate = False
+
+
 def _handle(args: argparse.Namespace) -> int:
     """Run the handler; every error becomes one line and an exit code."""
+    _logging(getattr(args, "verbose", 0))
     try:
         code = args.handler(args)
     except (KeyboardInterrupt, SystemExit):
@@ -217,30 +233,76 @@ def _handle(args: argparse.Namespace) -> int:
     return EXIT_OK if code is None else int(code)
 
 
-def _report(error: BaseException, args: argparse.Namespace) -> int:
-    """One line on stderr for ``error`` and its exit code."""
+def _project_files() -> set[str]:
+    """The source files of the loaded ``planetias`` modules."""
+    files = set()
+    for name, module in list(sys.modules.items()):
+        if (name == "planetias" or name.startswith("planetias.")) and module is not None:
+            path = getattr(module, "__file__", None)
+            if path:
+                files.add(os.path.realpath(path))
+    return files
+
+
+def _raised_by_project(error: BaseException) -> bool:
+    """Whether ``error`` was raised on purpose by planetias code: the innermost frame of its
+    traceback is a ``raise`` statement in a planetias module (not numpy's broadcasting, not an
+    unpacking or a conversion gone wrong in our own code)."""
+    frames = traceback.extract_tb(error.__traceback__)
+    if not frames:
+        return False
+    last = frames[-1]
+    if os.path.realpath(last.filename) not in _project_files():
+        return False
+    return (last.line or "").lstrip().startswith("raise")
+
+
+def _input_error(error: BaseException) -> bool:
+    """The project's own input errors: exit 2."""
     import yaml
 
-    if isinstance(error, FileNotFoundError):
-        _say(f"{error.filename}: {error.strerror}" if error.filename else str(error))
-        return EXIT_USAGE
-    if isinstance(error, (ValueError, yaml.YAMLError, UsageError)):
-        _say(str(error))  # ScenarioError is a ValueError
-        return EXIT_USAGE
+    from planetias.scenarios.errors import ScenarioError
+
+    if isinstance(error, (UsageError, ScenarioError, yaml.YAMLError, FileNotFoundError)):
+        return True
+    kinds = {type(error).__module__.split(".")[0]}
+    if isinstance(error, ValueError) and "planetias" in kinds:  # RecordingError, ...
+        return True
+    return isinstance(error, (ValueError, TypeError)) and _raised_by_project(error)
+
+
+def _failed_computation(error: BaseException) -> bool:
+    """A computation that could not be done: exit 1 with its message."""
     if isinstance(error, CommandFailed):
-        _say(str(error))
-        return EXIT_FAILED
+        return True
+    in_project = type(error).__module__.split(".")[0] == "planetias"
+    if isinstance(error, RuntimeError) and (in_project or _raised_by_project(error)):
+        return True  # SimulationError, ConvergenceError, a solver that gave up
+    return isinstance(error, (OSError, MemoryError))
+
+
+def _report(error: BaseException, args: argparse.Namespace) -> int:
+    """One line on stderr for ``error`` and its exit code (the traceback with --traceback)."""
     if isinstance(error, BrokenPipeError):
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return EXIT_FAILED
-    if isinstance(error, (RuntimeError, OSError, ArithmeticError, MemoryError)):
-        _say(f"{args.command_name} failed: {type(error).__name__}: {error}")
         return EXIT_FAILED
     if not isinstance(error, Exception):
         raise error
     if getattr(args, "traceback", False):
         traceback.print_exception(error)
+    if isinstance(error, FileNotFoundError):
+        _say(f"{error.filename}: {error.strerror}" if error.filename else str(error))
+        return EXIT_USAGE
+    if _input_error(error):
+        _say(str(error))
+        return EXIT_USAGE
+    if isinstance(error, CommandFailed):
+        _say(str(error))
+        return EXIT_FAILED
+    if _failed_computation(error):
+        _say(f"{args.command_name} failed: {type(error).__name__}: {error}")
+        return EXIT_FAILED
     _say(
         f"internal error in '{args.command_name}': {type(error).__name__}: {error} "
         "(rerun with --traceback and report it)"

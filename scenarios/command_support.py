@@ -109,6 +109,13 @@ def add_command(
         "-q", "--quiet", action="store_true", help="no progress indicator on stderr"
     )
     parser.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        help="log what the library does on stderr (-v: steps, -vv: details)",
+    )
+    parser.add_argument(
         "--traceback",
         action="store_true",
         help="show the full traceback of an unexpected error (for bug reports)",

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
 from typing import Any
 
 from .command_support import add_command, add_overrides_option, emit_json, jsonable, load_from_args
