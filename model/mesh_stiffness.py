@@ -32,7 +32,8 @@ from .fourier import FourierSeries, PiecewiseCurve
 from .geometry import PlanetaryGearSet
 from .parameters import StiffnessOptions, SunEccentricity, SunToothFault
 from .potential_energy import single_pair_stiffness
-from .tooth_profile import ROOT_CLAMPS, MeshKinematics
+from .tooth_fault import fault_loss_profile
+from .tooth_profile import MESHES, ROOT_CLAMPS, mesh_kinematics
 
 __all__ = [
     "MESHES",
@@ -43,26 +44,7 @@ __all__ = [
     "stiffness_summary",
 ]
 
-MESHES = ("sun_planet", "ring_planet")
 _SUMMARY_GRID = 4000
-
-
-def mesh_kinematics(
-    gearset: PlanetaryGearSet, mesh: str, center_distance_change: float = 0.0
-) -> MeshKinematics:
-    """Line of action of one mesh, at the carrier radius plus ``center_distance_change`` [m].
-
-    The centre distance is changed with the teeth as they are (same profile shifts and tip
-    radii): the operating pressure angle, the pitch point and the contact ratio follow.
-    """
-    if mesh not in MESHES:
-        raise ValueError(f"mesh={mesh!r} is not one of {MESHES}")
-    if not math.isfinite(center_distance_change):
-        raise ValueError(f"center_distance_change={center_distance_change!r} m must be finite")
-    center = gearset.center_distance + center_distance_change
-    if mesh == "sun_planet":
-        return MeshKinematics(gearset.sun, gearset.planet, center)
-    return MeshKinematics(gearset.planet, gearset.ring, center)
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,8 +144,6 @@ def _pair_stiffness_cached(
     healthy = single_pair_stiffness(kinematics, u, *args, **options)
     if fault is None:
         return PairStiffness(mesh, kinematics.contact_ratio, kinematics.approach, u, healthy)
-    from .tooth_fault import fault_loss_profile
-
     loss, profile = fault_loss_profile(
         gearset,
         fault,
@@ -332,8 +312,6 @@ def stiffness_summary(
             out[name] = _curve_summary(pair, options.fourier_harmonics)
     out["fault"] = None
     if fault is not None and options.method != "constant":
-        from .tooth_fault import fault_loss_profile
-
         loss, profile = fault_loss_profile(g, fault, fillet_foundation=options.fillet_foundation)
         faulty = pair_stiffness(
             g, "sun_planet", fillet_foundation=options.fillet_foundation, faulty_sun_tooth=fault

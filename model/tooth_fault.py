@@ -53,7 +53,7 @@ from .fourier import PiecewiseCurve
 from .geometry import PlanetaryGearSet
 from .parameters import SunToothFault
 from .potential_energy import SectionDamage, single_pair_stiffness
-from .tooth_profile import ToothSection
+from .tooth_profile import ToothSection, mesh_kinematics
 
 __all__ = ["FaultProfile", "fault_loss_profile"]
 
@@ -116,8 +116,6 @@ def _spall_band(section, kinematics, fault, center_radius):
 def _profile_cached(
     gearset, fault, n_points, fillet_foundation, root, bore_ratio, delta_a, deflection, center
 ):
-    from .mesh_stiffness import mesh_kinematics
-
     kin = mesh_kinematics(gearset, "sun_planet", delta_a)
     material, width = gearset.material, gearset.face_width
     start, end = -kin.approach, kin.recess

@@ -47,14 +47,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import GearGeometryError, SpurGear
+from .geometry import GearGeometryError, PlanetaryGearSet, SpurGear
 
 __all__ = [
+    "MESHES",
     "ROOT_CLAMPS",
     "MeshKinematics",
     "ToothSection",
     "contact_angle_external",
     "involute_array",
+    "mesh_kinematics",
 ]
 
 ROOT_CLAMPS = ("root_circle", "base_circle")
@@ -369,3 +371,25 @@ class MeshKinematics:
         roll = math.sqrt(max(radius**2 - self.driver.base_radius**2, 0.0))
         tan_w = math.tan(self.operating_pressure_angle)
         return (roll - self.driver.base_radius * tan_w) / self.base_pitch
+
+
+#: The meshes of a planet: with the sun and with the ring.
+MESHES = ("sun_planet", "ring_planet")
+
+
+def mesh_kinematics(
+    gearset: PlanetaryGearSet, mesh: str, center_distance_change: float = 0.0
+) -> MeshKinematics:
+    """Line of action of one mesh, at the carrier radius plus ``center_distance_change`` [m].
+
+    The centre distance is changed with the teeth as they are (same profile shifts and tip
+    radii): the operating pressure angle, the pitch point and the contact ratio follow.
+    """
+    if mesh not in MESHES:
+        raise ValueError(f"mesh={mesh!r} is not one of {MESHES}")
+    if not math.isfinite(center_distance_change):
+        raise ValueError(f"center_distance_change={center_distance_change!r} m must be finite")
+    center = gearset.center_distance + center_distance_change
+    if mesh == "sun_planet":
+        return MeshKinematics(gearset.sun, gearset.planet, center)
+    return MeshKinematics(gearset.planet, gearset.ring, center)
