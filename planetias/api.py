@@ -79,8 +79,10 @@ def load_scenario(name_or_path: Any, overrides: Iterable[str] | None = None):
     from planetias.scenarios.loader import Scenario
     from planetias.scenarios.loader import load_scenario as load
 
+    if isinstance(overrides, str):
+        raise TypeError(f"overrides={overrides!r} must be a list of 'KEY=VALUE' strings")
     overrides = [] if overrides is None else list(overrides)
-    if isinstance(overrides, str) or any(not isinstance(o, str) for o in overrides):
+    if any(not isinstance(o, str) for o in overrides):
         raise TypeError(f"overrides={overrides!r} must be a list of 'KEY=VALUE' strings")
     if isinstance(name_or_path, Scenario):
         return name_or_path.with_overrides(overrides) if overrides else name_or_path
