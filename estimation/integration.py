@@ -70,14 +70,14 @@ class LineIntegrators:
         start = time.perf_counter()
         key = f"ident_state_{int(lines)}"
         try:
-            integrator = self.simulator._integrator(
+            integrator = self.simulator.integrator(
                 key, False, self.grid(lines), jit=self.jit, shifted=True
             )
         except RuntimeError:
             if not self.jit:
                 raise
             self.jit = False  # no working compiler: interpret
-            integrator = self.simulator._integrator(
+            integrator = self.simulator.integrator(
                 key + "_interpreted", False, self.grid(lines), jit=False, shifted=True
             )
         self.build_seconds += time.perf_counter() - start
@@ -85,7 +85,7 @@ class LineIntegrators:
 
     def variational(self, lines: int):
         """The variational integrator over ``lines`` lines (state ``[x; vec(Phi)]``)."""
-        return self.simulator._integrator(
+        return self.simulator.integrator(
             f"ident_variational_{int(lines)}", True, self.grid(lines), jit=False, shifted=True
         )
 

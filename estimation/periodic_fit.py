@@ -26,6 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planetias.model.periodic_shooting import (
+    FORWARD_PERIODS,
+    PREDICTION_FACTOR,
+    orbit_tolerance,
+    shoot_forward,
+)
 from planetias.model.simulation import SimulationError
 
 from .integration import LineIntegrators
@@ -34,9 +40,7 @@ from .problem import EstimationProblem
 
 __all__ = ["PeriodicModel", "PeriodicResiduals", "lines_per_period"]
 
-_MAX_FORWARD_PERIODS = 6
 _FD_PERIODS = 2
-_TOLERANCE = 1e-6  # of the scaled state: the period map's integration floor at rtol 1e-8
 
 
 @dataclass(frozen=True)
@@ -83,26 +87,22 @@ class PeriodicModel:
     def orbit(self, p: np.ndarray, offset: float, warm: np.ndarray | None = None) -> _Orbit:
         """The periodic orbit over one period from the grid angle ``offset`` [rad]."""
         x = self.model.static_initial_state(p) if warm is None else np.array(warm, dtype=float)
-        corrections = []
-        for count in range(1, _MAX_FORWARD_PERIODS + 1):
-            states = self.integrators.run(self.lines, x, p, offset)
+        settings = self.integrators.simulator.settings
+
+        def period_map(state):
+            states = self.integrators.run(self.lines, state, p, offset)
             self.integrated_periods += 1
-            end = states[:, -1]
-            corrections.append(float(np.max(np.abs(end - x))))
-            scale = max(1.0, float(np.max(np.abs(end))))
-            if not np.isfinite(corrections[-1]):
-                break
-            if corrections[-1] <= _TOLERANCE * scale:
-                return _Orbit(x, states, count)
-            if len(corrections) >= 2 and corrections[-1] > 0.3 * corrections[-2]:
-                if corrections[-1] <= 1e-4 * scale:  # at the integrator's floor
-                    return _Orbit(x, states, count)
-                break
-            x = end
+            return states[:, -1], states
+
+        outcome = shoot_forward(
+            period_map, x, orbit_tolerance(settings.rtol, settings.atol, PREDICTION_FACTOR)
+        )
+        if outcome.accepted:
+            return _Orbit(outcome.start, outcome.payload, outcome.periods)
         start = self._exact_orbit(p, offset)
         states = self.integrators.run(self.lines, start, p, offset)
         self.integrated_periods += 2
-        return _Orbit(start, states, _MAX_FORWARD_PERIODS + 1)
+        return _Orbit(start, states, FORWARD_PERIODS + 1)
 
     def carrier_rate_derivative(self, states: np.ndarray, p: np.ndarray, grid_offset: float):
         """``d x_v / d phi`` of the carrier's scaled velocity on the period's grid [-]."""

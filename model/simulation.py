@@ -20,6 +20,7 @@ import numpy as np
 
 from .dynamics import PlanetaryModel
 from .parameters import SimulationSettings
+from .periodic_shooting import orbit_tolerance, shoot_forward
 
 __all__ = [
     "PeriodicOrbit",
@@ -209,8 +210,6 @@ class Solution:
 
 
 _MARGINAL = 1e-4
-_MAX_FORWARD_PERIODS = 6
-_FORWARD_FLOOR = 1e-4
 _MONODROMY_PIECES = 4
 # from this many states on (the translational-torsional model: 36 for three planets) the
 # monodromy comes from the Magnus integrator: CVODES on the (2n)^2 variational states took
@@ -273,6 +272,31 @@ class Simulator:
             "p": p,
             "ode": ca.vertcat(ode, ca.vec(d_phi)),
         }
+
+    def integrator(
+        self,
+        key: str,
+        variational: bool,
+        grid: np.ndarray,
+        jit: bool = True,
+        shifted: bool = False,
+    ):
+        """A CasADi integrator of the model over ``grid`` [rad of carrier angle], built once.
+
+        Parameters
+        ----------
+        key : str
+            Name of the integrator (with the grid, its cache key).
+        variational : bool
+            Integrate the variational equations beside the states (the monodromy).
+        grid : ndarray
+            Output angles from 0 [rad].
+        jit : bool
+            Allow the JIT (when the settings ask for it).
+        shifted : bool
+            Take the start angle as one more parameter (``p = [p; offset]``).
+        """
+        return self._integrator(key, variational, grid, jit=jit, shifted=shifted)
 
     def _integrator(
         self,
@@ -401,33 +425,20 @@ class Simulator:
         period = self.model.excitation_period
         start = time.perf_counter()
         integrator = self._integrator("period_end", False, np.array([period]))
-        x = self.model.static_initial_state(p)
-        corrections = []
-        tolerance = 10.0 * max(self.settings.rtol, self.settings.atol)
-        for _ in range(_MAX_FORWARD_PERIODS):
-            x_next = self._call(integrator, x, p)[:, -1]
-            corrections.append(float(np.max(np.abs(x_next - x))))
-            x = x_next
-            scale = max(1.0, float(np.max(np.abs(x))))
-            converged = corrections[-1] <= tolerance * scale
-            # the period map's own integration error (about 1e-6 of the state at rtol 1e-8)
-            # stops the corrections shrinking: at that floor the orbit is found
-            at_floor = (
-                len(corrections) >= 2
-                and corrections[-1] <= _FORWARD_FLOOR * scale
-                and corrections[-1] > 0.3 * corrections[-2]
+        outcome = shoot_forward(
+            lambda x: (self._call(integrator, x, p)[:, -1], None),
+            self.model.static_initial_state(p),
+            orbit_tolerance(self.settings.rtol, self.settings.atol),
+            min_periods=2,  # two corrections give the contraction estimate
+        )
+        if outcome.accepted:
+            return PeriodicOrbit(
+                outcome.end,
+                np.array([outcome.contraction]),
+                period,
+                time.perf_counter() - start,
+                method="forward",
             )
-            if len(corrections) >= 2 and (converged or at_floor):
-                ratio = min(corrections[1:]) / max(corrections[0], 1e-300)
-                return PeriodicOrbit(
-                    x,
-                    np.array([ratio]),
-                    period,
-                    time.perf_counter() - start,
-                    method="forward",
-                )
-            if len(corrections) >= 3 and corrections[-1] > 0.3 * corrections[-2]:
-                break
         return self.floquet_multipliers(p)
 
     def check_flutter(self, parameters: np.ndarray | None = None) -> None:
