@@ -95,7 +95,7 @@ def chain(x: np.ndarray) -> None:
 def separate(x: np.ndarray) -> None:
     order_spectrum(x, SPR)
     envelope_order_spectrum(x, SPR)
-    recon = reconstruct_abnormal(x, ABNORMAL, MESH, SPR)
+    recon = reconstruct_abnormal(x, SPR, ABNORMAL, MESH)
     pearson_kurtosis(x)
     pearson_kurtosis(recon.signal)
     sideband_energy_ratio(x, SPR, MESH, ABNORMAL)

@@ -214,7 +214,7 @@ def _separately(
     x, samples_per_rev, abnormal_order, mesh_order, harmonics, n_sidebands, max_order, mesh_atol
 ) -> AbnormalAnalysis:
     recon = reconstruct_abnormal(
-        x, abnormal_order, mesh_order, samples_per_rev, max_order=max_order, mesh_atol=mesh_atol
+        x, samples_per_rev, abnormal_order, mesh_order, max_order=max_order, mesh_atol=mesh_atol
     )
     return AbnormalAnalysis(
         spectrum=order_spectrum(x, samples_per_rev),

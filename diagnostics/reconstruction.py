@@ -98,9 +98,9 @@ def abnormal_order_sequence(
 
 def reconstruct_abnormal(
     x,
+    samples_per_rev: float,
     abnormal_order: float,
     mesh_order: float,
-    samples_per_rev: float,
     *,
     max_order: float | None = None,
     mesh_atol: float = 1e-6,
@@ -116,12 +116,12 @@ def reconstruct_abnormal(
     x : array_like
         Real equal-angle signal, e.g. the carrier IAS [rad/s] sampled ``samples_per_rev`` times
         per carrier revolution.
+    samples_per_rev : float
+        Samples per revolution [1/rev].
     abnormal_order : float
         Abnormal order ``O_as`` [cycles/rev] (``3 * (O_s - O_c)``, Table 2: 12).
     mesh_order : float
         Meshing order ``O_m`` [cycles/rev] (Table 2: 84).
-    samples_per_rev : float
-        Samples per revolution [1/rev].
     max_order : float, optional
         Highest abnormal harmonic kept [cycles/rev]; default the Nyquist order
         ``samples_per_rev / 2``.
@@ -172,6 +172,12 @@ def reconstruct_abnormal(
     abnormal_order = check_positive("abnormal_order", abnormal_order)
     mesh_order = check_positive("mesh_order", mesh_order)
     nyquist = samples_per_rev / 2
+    if abnormal_order >= nyquist:
+        raise ValueError(
+            f"abnormal_order={abnormal_order!r} is at or above the Nyquist order {nyquist:g} of "
+            f"samples_per_rev={samples_per_rev!r} (the arguments are x, samples_per_rev, "
+            "abnormal_order, mesh_order, as in analyze_abnormal)"
+        )
     if max_order is None:
         max_order = nyquist
     max_order = min(check_positive("max_order", max_order), nyquist)

@@ -44,7 +44,7 @@ def test_chain_equals_separate_calls_on_bin(workers):
         rtol=0,
         atol=1e-15,
     )
-    recon = reconstruct_abnormal(x, 12.0, 84.0, SPR)
+    recon = reconstruct_abnormal(x, SPR, 12.0, 84.0)
     np.testing.assert_allclose(chain.reconstruction.signal, recon.signal, rtol=0, atol=1e-13)
     assert chain.kurtosis_raw == pytest.approx(pearson_kurtosis(x), rel=1e-12)
     assert chain.kurtosis_reconstructed == pytest.approx(pearson_kurtosis(recon.signal), rel=1e-12)

@@ -55,7 +55,7 @@ def test_matches_the_literal_equations_on_bin():
     theta = angle(5)
     rng = np.random.default_rng(4)
     x = mesh(theta) + abnormal_lines(theta, O_AS) + 0.01 * rng.standard_normal(theta.size)
-    result = reconstruct_abnormal(x, O_AS, O_M, SPR)
+    result = reconstruct_abnormal(x, SPR, O_AS, O_M)
     assert result.method == "bins" and result.n_used == x.size
     np.testing.assert_allclose(
         result.signal, literal_eqs_18_20(x, result.orders, SPR), rtol=0, atol=1e-13
@@ -67,7 +67,7 @@ def test_recovers_the_abnormal_component_on_bin():
     theta = angle(5)
     x = 18.85 + mesh(theta) + abnormal_lines(theta, O_AS)
     expected = abnormal_lines(theta, O_AS, skip_every=7)
-    result = reconstruct_abnormal(x, O_AS, O_M, SPR)
+    result = reconstruct_abnormal(x, SPR, O_AS, O_M)
     np.testing.assert_allclose(result.signal, expected, rtol=0, atol=1e-12)
 
 
@@ -86,8 +86,8 @@ def test_reconstruction_separates_fault_from_eccentricity_by_kurtosis():
     reconstruction's does (jitters for the fault, a smooth modulation for the eccentricity)."""
     fault, eccentric = fault_and_eccentricity(angle(5))
     assert pearson_kurtosis(fault) < 3 and pearson_kurtosis(eccentric) < 3
-    k_fault = pearson_kurtosis(reconstruct_abnormal(fault, O_AS, O_M, SPR).signal)
-    k_eccentric = pearson_kurtosis(reconstruct_abnormal(eccentric, O_AS, O_M, SPR).signal)
+    k_fault = pearson_kurtosis(reconstruct_abnormal(fault, SPR, O_AS, O_M).signal)
+    k_eccentric = pearson_kurtosis(reconstruct_abnormal(eccentric, SPR, O_AS, O_M).signal)
     assert k_fault > 8
     assert k_eccentric < 4 and k_fault > 2 * k_eccentric
 
@@ -96,7 +96,7 @@ def test_sinusoidal_modulation_keeps_the_kurtosis_of_a_sine():
     """A smooth once-per-abnormal-period speed modulation reconstructs to that sine."""
     theta = angle(5)
     x = mesh(theta) + 0.05 * np.cos(2 * np.pi * O_AS * theta + 1.0)
-    result = reconstruct_abnormal(x, O_AS, O_M, SPR)
+    result = reconstruct_abnormal(x, SPR, O_AS, O_M)
     assert pearson_kurtosis(result.signal) == pytest.approx(1.5, abs=1e-9)
 
 
@@ -111,7 +111,7 @@ def test_off_bin_abnormal_order_is_recovered(n_rev, method, expected_method):
     theta = angle(n_rev)
     x = 18.85 + mesh(theta) + abnormal_lines(theta, O_AS_19)
     expected = abnormal_lines(theta, O_AS_19, skip_every=19)
-    result = reconstruct_abnormal(x, O_AS_19, O_M, SPR, method=method, max_order=600)
+    result = reconstruct_abnormal(x, SPR, O_AS_19, O_M, method=method, max_order=600)
     assert result.method == expected_method
     if expected_method == "trim":
         assert result.n_used == 19 * SPR
@@ -123,7 +123,7 @@ def test_off_bin_with_noise_stays_within_the_noise_level():
     theta = angle(5)
     clean = abnormal_lines(theta, O_AS_19, skip_every=19)
     x = mesh(theta) + abnormal_lines(theta, O_AS_19) + 0.01 * rng.standard_normal(theta.size)
-    result = reconstruct_abnormal(x, O_AS_19, O_M, SPR, max_order=600)
+    result = reconstruct_abnormal(x, SPR, O_AS_19, O_M, max_order=600)
     # 43 fitted sinusoids from 12500 samples of sigma 0.01: rms error ~ 0.01*sqrt(86/12500)
     assert np.sqrt(np.mean((result.signal - clean) ** 2)) < 3 * 0.01 * np.sqrt(86 / 12500)
 
@@ -132,36 +132,44 @@ def test_naive_bins_on_an_off_bin_record_would_be_wrong():
     theta = angle(5)
     x = mesh(theta) + abnormal_lines(theta, O_AS_19)
     with pytest.raises(ValueError, match=r"method='bins' needs every order on a bin"):
-        reconstruct_abnormal(x, O_AS_19, O_M, SPR, method="bins")
+        reconstruct_abnormal(x, SPR, O_AS_19, O_M, method="bins")
     with pytest.raises(ValueError, match="method='trim'"):
-        reconstruct_abnormal(x, O_AS_19, O_M, SPR, method="trim")
+        reconstruct_abnormal(x, SPR, O_AS_19, O_M, method="trim")
 
 
 def test_batch_along_axis_0():
     theta = angle(5)
     a = mesh(theta) + abnormal_lines(theta, O_AS)
     b = 2 * a
-    single = reconstruct_abnormal(a, O_AS, O_M, SPR).signal
-    batch = reconstruct_abnormal(np.stack([a, b], axis=1), O_AS, O_M, SPR, axis=0).signal
+    single = reconstruct_abnormal(a, SPR, O_AS, O_M).signal
+    batch = reconstruct_abnormal(np.stack([a, b], axis=1), SPR, O_AS, O_M, axis=0).signal
     np.testing.assert_allclose(batch[:, 0], single, atol=1e-13)
     np.testing.assert_allclose(batch[:, 1], 2 * single, atol=1e-13)
 
 
 def test_nothing_to_keep_gives_zeros():
     x = np.ones(SPR)
-    result = reconstruct_abnormal(x, 84.0, 84.0, SPR)
+    result = reconstruct_abnormal(x, SPR, 84.0, 84.0)
     assert result.orders.size == 0 or np.all(result.signal == 0)
-    result = reconstruct_abnormal(x, 12.0, 84.0, SPR, max_order=10)
+    result = reconstruct_abnormal(x, SPR, 12.0, 84.0, max_order=10)
     assert result.orders.size == 0 and np.all(result.signal == 0)
 
 
 def test_bad_arguments():
     x = np.zeros(SPR)
     with pytest.raises(ValueError, match="method='exact' is not one of"):
-        reconstruct_abnormal(x, O_AS, O_M, SPR, method="exact")
+        reconstruct_abnormal(x, SPR, O_AS, O_M, method="exact")
     with pytest.raises(ValueError, match=r"abnormal_order=0.0"):
-        reconstruct_abnormal(x, 0, O_M, SPR)
+        reconstruct_abnormal(x, SPR, 0, O_M)
     with pytest.raises(ValueError, match=r"mesh_atol=-1.0"):
-        reconstruct_abnormal(x, O_AS, O_M, SPR, mesh_atol=-1)
+        reconstruct_abnormal(x, SPR, O_AS, O_M, mesh_atol=-1)
     with pytest.raises(ValueError, match=r"max_order=0.0"):
-        reconstruct_abnormal(x, O_AS, O_M, SPR, max_order=0)
+        reconstruct_abnormal(x, SPR, O_AS, O_M, max_order=0)
+
+
+def test_the_orders_in_the_order_of_another_signature_are_refused_not_zeros():
+    """Passed as (x, O_as, O_m, spr) (this function's order until December 2026) the call
+    returned zeros: now samples_per_rev = 12 puts the abnormal order above Nyquist."""
+    x = np.random.default_rng(0).normal(size=SPR)
+    with pytest.raises(ValueError, match="Nyquist order 6 of samples_per_rev=12"):
+        reconstruct_abnormal(x, O_AS, O_M, SPR)
