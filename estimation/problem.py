@@ -266,7 +266,3 @@ class EstimationProblem:
     def scales(self) -> np.ndarray:
         """Scale of each unknown [unit / theta]."""
         return np.array([u.scale for u in self.unknowns])
-
-    def with_unknowns(self, unknowns, reference: dict | None = None) -> EstimationProblem:
-        """The same problem with other unknowns (and optionally other reference values)."""
-        return EstimationProblem(self.model, self.ppr, unknowns, reference or self.reference)

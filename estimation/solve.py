@@ -70,12 +70,6 @@ class GaussNewtonSettings:
         the parameters): improvements below ``residual_noise * ||r||`` are not pursued [-].
     max_rejections : int
         Consecutive rejected steps (damping raised each time) before giving up [-].
-    broyden_updates : int
-        Rank-one (Broyden) updates of the Jacobian allowed between two evaluations of it,
-        after steps the linear model predicted well (gain ratio above 0.5); every
-        convergence test is repeated with a freshly evaluated Jacobian [-]. Off by default:
-        on the paper's set they saved about one Jacobian in five and cost as many extra
-        iterations (measured).
     """
 
     max_iterations: int = 40
@@ -85,7 +79,6 @@ class GaussNewtonSettings:
     initial_damping: float = 1e-3
     residual_noise: float = 1e-3
     max_rejections: int = 6
-    broyden_updates: int = 0
 
     def __post_init__(self) -> None:
         if isinstance(self.max_iterations, bool) or int(self.max_iterations) < 1:
@@ -118,7 +111,7 @@ class SolverOutcome:
     message : str
         Which test, or why it stopped.
     iterations : int
-        Linearisations (evaluated or Broyden-updated Jacobians).
+        Linearisations (each with an evaluated Jacobian).
     evaluations : int
         Residual evaluations.
     jacobians : int
@@ -288,8 +281,6 @@ def gauss_newton(
     message = f"stopped after {s.max_iterations} iterations without converging"
     converged = False
     big_j = None
-    fresh = False
-    updates = 0
     jacobians = 0
     iteration = 0
     for iteration in range(1, s.max_iterations + 1):
@@ -298,7 +289,6 @@ def gauss_newton(
             if not hasattr(big_j, "toarray"):
                 big_j = np.asarray(big_j, dtype=float)
             jacobians += 1
-            fresh, updates = True, 0
         big_c = np.zeros((0, k)) if constraint_jacobian is None else _dense(constraint_jacobian(z))
         cost = 0.5 * float(r @ r)
         if callback is not None:
@@ -326,9 +316,6 @@ def gauss_newton(
         level = noise_level() if noise_level is not None else None
         relative = max(s.residual_noise, level or 0.0)
         tolerance = s.cost_tolerance + relative * r_norm
-        if feasible_now and predicted_gn <= tolerance and not fresh:
-            big_j = None  # confirm with an evaluated Jacobian
-            continue
         if feasible_now and predicted_gn <= tolerance:
             converged = True
             message = (
@@ -341,7 +328,7 @@ def gauss_newton(
             if free.any() and r_norm > 0
             else 0.0
         )
-        if feasible_now and c.size == 0 and cosine <= s.gradient_tolerance and fresh:
+        if feasible_now and c.size == 0 and cosine <= s.gradient_tolerance:
             converged = True
             message = f"converged: gradient cosine {cosine:.3g} (< {s.gradient_tolerance:g})"
             break
@@ -352,7 +339,7 @@ def gauss_newton(
             mu = s.initial_damping  # relative to Marquardt's diagonal: dimensionless
         merit = cost + rho * excess(c)
         accepted = False
-        for _ in range(s.max_rejections if fresh else 3):
+        for _ in range(s.max_rejections):
             d = np.zeros(k)
             step, multipliers = _solve_kkt(hessian + mu * np.diag(diagonal), g[free], cf, target)
             d[free] = step
@@ -376,14 +363,8 @@ def gauss_newton(
                     undamped = mu <= 1.0  # close to the Gauss-Newton step itself
                     mu *= max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3)
                     nu = 2.0
-                    broyden = ratio > 0.5 and updates < s.broyden_updates and constraints is None
                     previous = (z, r, c, big_j)
-                    if broyden:
-                        change = (r_trial - r) - big_j @ taken
-                        big_j = big_j + np.outer(change, taken) / float(taken @ taken)
-                        fresh, updates = False, updates + 1
-                    else:
-                        big_j = None
+                    big_j = None
                     z, r, c = trial, r_trial, c_trial
                     history.append(0.5 * float(r @ r))
                     # the cost's own decrease (the penalty moves with the gaps' noise)
@@ -393,7 +374,7 @@ def gauss_newton(
                     break
             mu *= nu
             nu *= 2.0
-        if accepted and small_steps >= 1 and feasible_now and fresh:
+        if accepted and small_steps >= 1 and feasible_now:
             # stay where the Jacobian was evaluated: the step changed the cost by less than
             # the residuals' noise
             z, r, c, big_j = previous
@@ -404,9 +385,6 @@ def gauss_newton(
                 f"step lowered the cost by less than {tolerance:.3g}"
             )
             break
-        if not accepted and not fresh:
-            big_j = None  # an updated Jacobian misled: evaluate it and try again
-            continue
         if not accepted:
             # the linear model and the function disagree at every damping: the residuals'
             # own noise (finite differences of an adaptive integrator) sets this floor

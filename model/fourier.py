@@ -159,11 +159,6 @@ class FourierSeries:
         error = _relative_error(self(x) - y, y)
         return FourierSeries(self.period, self.mean, self.cos, self.sin, error)
 
-    def residual_error(self, x, y) -> FitError:
-        """Residual of the series against data ``(x, y)``, relative to its peak-to-peak."""
-        y = np.asarray(y, dtype=float)
-        return _relative_error(self(x) - y, y)
-
     # -- algebra ---------------------------------------------------------------------------
     def _padded(self, other: FourierSeries) -> tuple[np.ndarray, ...]:
         if not math.isclose(self.period, other.period, rel_tol=1e-12):

@@ -366,12 +366,6 @@ class MeshKinematics:
         """Contact radius on the driver [m]."""
         return np.hypot(self.driver.base_radius, self.driver_roll(u))
 
-    def u_at_driver_radius(self, radius: float) -> float:
-        """Mesh position at which the contact sits at ``radius`` on the driver [-]."""
-        roll = math.sqrt(max(radius**2 - self.driver.base_radius**2, 0.0))
-        tan_w = math.tan(self.operating_pressure_angle)
-        return (roll - self.driver.base_radius * tan_w) / self.base_pitch
-
 
 #: The meshes of a planet: with the sun and with the ring.
 MESHES = ("sun_planet", "ring_planet")
