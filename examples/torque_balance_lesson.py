@@ -30,12 +30,10 @@ def main(out_dir: Path) -> None:
             f"+ ring {statics['ring_Nm']:.2f} - output {statics['output_Nm']:.2f} = "
             f"{statics['residual_Nm']:+.3f} N m  IAS p-p {np.ptp(solution.carrier_ias):.4f} rad/s"
         )
-    import matplotlib
+    from matplotlib.figure import Figure  # no pyplot, so no backend to choose
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 3.5), constrained_layout=True)
+    fig = Figure(figsize=(8, 3.5), layout="constrained")
+    ax = fig.subplots()
     for variant, (angle, ias) in curves.items():
         keep = angle <= np.pi / 2
         ax.plot(angle[keep], ias[keep], lw=0.8, label=variant)

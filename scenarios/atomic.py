@@ -7,7 +7,7 @@ leaves the target untouched.
 
 >>> with atomic_output_dir("out") as out:          # doctest: +SKIP
 ...     out.write_json("summary.json", summary)
-...     figure.savefig(out.path("fig2.png"))        # a staging path for libraries
+...     save_figure(figure, out.path("fig2.png"))   # a staging path (figure_io)
 >>> out.written                                     # doctest: +SKIP
 [PosixPath('out/fig2.png'), PosixPath('out/summary.json')]
 

@@ -262,6 +262,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         The exit code: 0 success, 1 failed computation, 2 bad input, 130 interrupted.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
+    # figures are written to files, never shown: a backend without a display, unless the
+    # user chose one (the library's figure functions never select a backend)
+    os.environ.setdefault("MPLBACKEND", "Agg")
     previous = {}
     _Signals.received, _Signals.reported = 0, False
     for signum, handler in ((signal.SIGTERM, _terminate), (signal.SIGINT, _interrupt)):

@@ -101,6 +101,7 @@ def compare_command(args) -> int:
     from planetias.model.orders import characteristic_orders
 
     from .atomic import atomic_output_dir
+    from .figure_io import save_figure
     from .torque_balance_comparison import (
         compare_variants,
         comparison_figure,
@@ -123,15 +124,11 @@ def compare_command(args) -> int:
     report = {"scenario": scenario.name, "variants": [r.as_dict() for r in results]}
     table = _table(results)
     with atomic_output_dir(args.out) as out:
-        comparison_figure(
-            results,
-            orders,
-            scenario.simulation.samples_per_revolution,
-            out.path("torque_balances.png"),
-        )
+        figure = comparison_figure(results, orders, scenario.simulation.samples_per_revolution)
+        save_figure(figure, out.path("torque_balances.png"))
         if sweep_spec:
             report["sweep"] = pin_stiffness_sweep(scenario, *sweep_spec)
-            sweep_figure(report["sweep"], out.path("pin_sweep.png"))
+            save_figure(sweep_figure(report["sweep"]), out.path("pin_sweep.png"))
         out.write_json("comparison.json", report)
         out.write_text("comparison.md", f"# {scenario.name}: torque balances\n\n{table}\n")
     if args.json:

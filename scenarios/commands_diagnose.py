@@ -286,18 +286,23 @@ def _figures(out, processed, diagnosis: Diagnosis, scenario) -> None:
         order_spectrum_figure,
         reconstruction_figure,
     )
+    from .figure_io import save_figure
 
     a, o, n = diagnosis.analysis, diagnosis.orders, diagnosis.n_used
     title = f"{processed.recording.source} ({scenario.name} orders): {diagnosis.verdict.label}"
     angle = processed.ias.angle[:n]
-    ias_waveform_figure(
-        [(title, angle, processed.ias.speed[:n])], out.path("ias_waveform.png"), revolutions=5
+    waveform = ias_waveform_figure(
+        [(title, angle, processed.ias.speed[:n])],
+        revolutions=5,
+        abnormal_period=2 * math.pi / o.sun_fault,
     )
-    order_spectrum_figure([(title, a.spectrum)], o, out.path("order_spectrum.png"))
-    envelope_figure([(title, a.envelope_spectrum)], o, out.path("envelope_spectrum.png"))
-    reconstruction_figure(
-        [(title, angle, a.reconstruction.signal)], out.path("reconstruction.png"), revolutions=5
+    save_figure(waveform, out.path("ias_waveform.png"))
+    save_figure(order_spectrum_figure([(title, a.spectrum)], o), out.path("order_spectrum.png"))
+    save_figure(
+        envelope_figure([(title, a.envelope_spectrum)], o), out.path("envelope_spectrum.png")
     )
+    rebuilt = reconstruction_figure([(title, angle, a.reconstruction.signal)], revolutions=5)
+    save_figure(rebuilt, out.path("reconstruction.png"))
 
 
 def _print_text(result: dict) -> None:

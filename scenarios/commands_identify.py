@@ -195,6 +195,7 @@ def _quality_outputs(args, error, data, identifier_lines):
         emit_json(doc)
     if args.out:
         from .atomic import atomic_output_dir
+        from .figure_io import save_figure
         from .identify_figures import quality_figure
 
         average = None
@@ -203,7 +204,8 @@ def _quality_outputs(args, error, data, identifier_lines):
         with atomic_output_dir(args.out) as out:
             out.write_json("identification.json", doc)
             if quality is not None:
-                quality_figure(quality, average, data.ppr, out.path("quality.png"))
+                figure = quality_figure(quality, average, data.ppr)
+                save_figure(figure, out.path("quality.png"))
 
 
 def identify_command(args) -> int:
@@ -278,6 +280,7 @@ def identify_command(args) -> int:
     doc = summary_document(result, recording.source, scenario.name)
     if args.out:
         from .atomic import atomic_output_dir
+        from .figure_io import save_figure
         from .identify_figures import estimates_figure, fit_figure, residual_figure
 
         with (
@@ -285,9 +288,9 @@ def identify_command(args) -> int:
             atomic_output_dir(args.out) as out,
         ):
             out.write_json("identification.json", doc)
-            fit_figure(result, out.path("fit.png"), ppr, title=f"{recording.source}")
-            residual_figure(result, out.path("residual.png"), ppr)
-            estimates_figure(result, out.path("estimates.png"))
+            save_figure(fit_figure(result, title=f"{recording.source}"), out.path("fit.png"))
+            save_figure(residual_figure(result, ppr), out.path("residual.png"))
+            save_figure(estimates_figure(result), out.path("estimates.png"))
         if not args.quiet and not args.json:
             print(f"wrote {', '.join(str(p) for p in out.written)}", file=sys.stderr)
     if args.json:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -55,23 +56,21 @@ def _cases(overrides, quiet):
 
 def _figures(cases, out) -> list[str]:
     """Figs. 2-4, 7-8 (stiffness) and 9-12 (IAS), as paths relative to the report."""
+    from planetias.model.orders import characteristic_orders
+
     from . import diagnostics_figures as figs
+    from .figure_io import save_figure
     from .paper_report import TITLES
-    from .stiffness_figures import write_stiffness_figures
+    from .stiffness_figures import stiffness_figures
 
     fault_case = cases["sun_fault_eccentricity"].run.scenario.parameters
-    written = write_stiffness_figures(
+    drawn = stiffness_figures(
         fault_case.gearset,
         fault_case.stiffness,
         fault_case.condition.sun_fault,
         fault_case.condition.sun_eccentricity,
-        out_dir=out.path("figures"),
     )
-    names = [f"figures/{p.name}" for p in written]
-    first = next(iter(cases.values()))
-    g = first.run.scenario.parameters.gearset
-    from planetias.model.orders import characteristic_orders
-
+    g = next(iter(cases.values())).run.scenario.parameters.gearset
     orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
     panels_ias = [
         (TITLES[n], c.run.solution.carrier_angle, c.run.solution.carrier_ias_fluctuation)
@@ -83,15 +82,16 @@ def _figures(cases, out) -> list[str]:
         (TITLES[n], c.run.solution.carrier_angle, c.analysis.reconstruction.signal)
         for n, c in cases.items()
     ]
-    for name, call in (
-        ("fig09_ias.png", lambda p: figs.ias_waveform_figure(panels_ias, p, revolutions=5)),
-        ("fig10_order_spectra.png", lambda p: figs.order_spectrum_figure(spectra, orders, p)),
-        ("fig11_envelope_spectra.png", lambda p: figs.envelope_figure(envelopes, orders, p)),
-        ("fig12_reconstructed.png", lambda p: figs.reconstruction_figure(rebuilt, p)),
-    ):
-        call(out.path(f"figures/{name}"))
-        names.append(f"figures/{name}")
-    return names
+    one_period = 2 * math.pi / orders.sun_fault
+    drawn["fig09_ias.png"] = figs.ias_waveform_figure(
+        panels_ias, revolutions=5, abnormal_period=one_period
+    )
+    drawn["fig10_order_spectra.png"] = figs.order_spectrum_figure(spectra, orders)
+    drawn["fig11_envelope_spectra.png"] = figs.envelope_figure(envelopes, orders)
+    drawn["fig12_reconstructed.png"] = figs.reconstruction_figure(rebuilt)
+    for name, figure in drawn.items():
+        save_figure(figure, out.path(f"figures/{name}"))
+    return [f"figures/{name}" for name in drawn]
 
 
 def _refuse_condition_overrides(overrides) -> None:

@@ -57,6 +57,7 @@ def _simulate(scenario, quiet: bool, floquet: bool = True):
 def run_command(args) -> int:
     """Simulate and write the results atomically."""
     from .atomic import atomic_output_dir
+    from .figure_io import save_figure
     from .simulation_report import carrier_ias_figure, ias_arrays, summary
 
     check_output_dir(args.out, scenario_inputs(args))
@@ -66,7 +67,7 @@ def run_command(args) -> int:
     with atomic_output_dir(args.out) as out:
         out.write_json("summary.json", report)
         out.write_bytes("ias.npz", ias_arrays(result))
-        carrier_ias_figure(result, out.path("carrier_ias.png"))
+        save_figure(carrier_ias_figure(result), out.path("carrier_ias.png"))
     for event in report["contact_loss"]:
         print(
             f"planetias: warning: contact loss in the {event['mesh']} mesh of planet "

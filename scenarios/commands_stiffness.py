@@ -8,9 +8,9 @@ Interface expected of those modules:
 
 * ``stiffness_summary(gearset, options, fault, eccentricity) -> dict``: min/max/mean
   stiffness of each mesh [N/m], contact ratios, Fourier-fit error (plain data or numpy).
-* ``write_stiffness_figures(gearset, options, fault, eccentricity, out_dir=...) -> list of
-  paths``: draws the figures into ``out_dir`` (a staging folder; its files move into
-  ``--out DIR`` only when every file is complete).
+* ``stiffness_figures(gearset, options, fault, eccentricity) -> {file name: Figure}``: the
+  figures, which this command writes into ``--out DIR`` (staged; moved in only when every
+  file is complete).
 """
 
 from __future__ import annotations
@@ -82,30 +82,69 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.out:
         figures = _import(FIGURES, "planetias stiffness --out")
-        writer = getattr(figures, "write_stiffness_figures", None)
-        if writer is None:
-            raise CommandFailed(f"{FIGURES} has no write_stiffness_figures()")
+        from .figure_io import save_figure
+
+        draw = getattr(figures, "stiffness_figures", None)
+        if draw is None:
+            raise CommandFailed(f"{FIGURES} has no stiffness_figures()")
         with (
             step("drawing stiffness figures", quiet=args.quiet),
             atomic_output_dir(args.out) as out,
         ):
             out.write_json("stiffness_summary.json", _plain(report))
-            writer(
-                p.gearset,
-                p.stiffness,
-                p.condition.sun_fault,
-                p.condition.sun_eccentricity,
-                out_dir=out.staging,
+            drawn = draw(
+                p.gearset, p.stiffness, p.condition.sun_fault, p.condition.sun_eccentricity
             )
+            for name, figure in drawn.items():
+                save_figure(figure, out.path(name))
         report["written"] = [str(path) for path in out.written]
     if args.json:
         emit_json(report)
     else:
         print(f"mesh stiffness of {scenario.name} ({scenario.condition_label})")
-        print(format_mapping(summary))
+        print(format_mapping(_with_units(summary)))
         for path in report.get("written", []):
             print(f"wrote {path}")
     return 0
+
+
+# The unit of each number of the summary, by key, for the text output (the JSON keeps SI
+# numbers; its keys are documented in model.mesh_stiffness.stiffness_summary).
+_UNITS = {
+    "min": "N/m",
+    "max": "N/m",
+    "mean": "N/m",
+    "single_pair_min": "N/m",
+    "single_pair_max": "N/m",
+    "contact_ratio": "pairs in contact, mean",
+    "approach": "of a base pitch",
+    "recess": "of a base pitch",
+    "faulty_pair_contact_ratio": "pairs in contact, mean",
+    "faulty_pair_approach": "of a base pitch",
+    "stiffness_loss": "fraction of the healthy tooth's",
+    "mean_loss": "fraction of the healthy tooth's",
+    "depth": "of the mean stiffness",
+    "phase": "rad",
+    "a": "of the mean stiffness",
+    "b": "of the mean stiffness",
+    "eccentricity": "m",
+    "mean_stiffness_per_center_distance": "N/m per m",
+    "equivalent_depth": "of the mean stiffness",
+}
+_FIT_ERROR = "of the peak-to-peak"
+
+
+def _with_units(summary: dict[str, Any], fit_error: bool = False) -> dict[str, Any]:
+    """The summary with each number as text followed by its unit, ``5.98583e+08 N/m``."""
+    shown: dict[str, Any] = {}
+    for key, value in summary.items():
+        if isinstance(value, dict):
+            shown[key] = _with_units(value, fit_error=key == "fourier_fit_error")
+        elif isinstance(value, float) and (fit_error or key in _UNITS):
+            shown[key] = f"{value:.6g} {_FIT_ERROR if fit_error else _UNITS[key]}"
+        else:
+            shown[key] = value
+    return shown
 
 
 def _plain(report: dict[str, Any]) -> Any:

@@ -1,18 +1,20 @@
 """IAS figures in the manner of the paper's Figs. 9-12, one panel per condition.
 
-Each function takes a list of panels and a file path, draws one PNG and returns its path. With
-several panels they are stacked and labelled (a), (b), ... as in the paper, whose figures show
-the four conditions healthy, localized fault, eccentricity and both:
+Each function takes a list of panels and returns a :class:`matplotlib.figure.Figure` (write it
+with :func:`planetias.scenarios.figure_io.save_figure`). With several panels they are stacked
+and labelled (a), (b), ... as in the paper, whose figures show the four conditions healthy,
+localized fault, eccentricity and both:
 
-* :func:`ias_waveform_figure`: IAS fluctuation over the first revolutions (Fig. 9);
+* :func:`ias_waveform_figure`: IAS fluctuation over the first revolutions (Fig. 9), with a
+  zoom on one abnormal period beside each panel;
 * :func:`order_spectrum_figure`: order spectrum with the mesh harmonics and their abnormal
   sidebands marked (Fig. 10);
 * :func:`envelope_figure`: envelope order spectrum with the abnormal-order harmonics marked
   (Fig. 11);
 * :func:`reconstruction_figure`: the abnormal-preserving reconstruction (Fig. 12).
 
-matplotlib is imported inside the functions with the Agg backend, so importing this module
-costs nothing.
+matplotlib is imported inside the functions, so importing this module costs nothing; no
+backend is selected (the command line chooses one, a notebook has its own).
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .figure_io import new_figure
 
 __all__ = [
     "envelope_figure",
@@ -37,15 +40,6 @@ _WIDTH = 9.0
 _PANEL_HEIGHT = 2.3
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _label(i: int, n: int, title: str) -> str:
     """``(a) title``, ``(b) title``, ... for several panels, unless the title has its letter."""
     if n == 1 or re.match(r"\s*\([a-z]\)\s", str(title)):
@@ -53,28 +47,18 @@ def _label(i: int, n: int, title: str) -> str:
     return f"({chr(ord('a') + i)}) {title}"
 
 
-def _axes(n: int, suptitle: str | None, sharex: bool = True):
-    plt = _pyplot()
-    fig, axes = plt.subplots(
+def _axes(n: int, suptitle: str | None, columns: int = 1, widths=None):
+    fig = new_figure(_WIDTH, _PANEL_HEIGHT * n + (0.4 if suptitle else 0.0), dpi=_DPI)
+    axes = fig.subplots(
         n,
-        1,
-        figsize=(_WIDTH, _PANEL_HEIGHT * n + (0.4 if suptitle else 0.0)),
-        sharex=sharex,
+        columns,
+        sharex="col",
         squeeze=False,
-        constrained_layout=True,
+        gridspec_kw=None if widths is None else {"width_ratios": widths},
     )
     if suptitle:
         fig.suptitle(suptitle)
-    return plt, fig, axes[:, 0]
-
-
-def _save(plt, fig, path) -> Path:
-    path = Path(path)
-    try:
-        fig.savefig(path, dpi=_DPI)
-    finally:
-        plt.close(fig)
-    return path
+    return fig, axes if columns > 1 else axes[:, 0]
 
 
 def _check_panels(panels: Sequence, width: int, what: str) -> list:
@@ -136,12 +120,11 @@ def _orders(orders: Any) -> tuple[float, float]:
 def order_spectrum_figure(
     panels: Sequence,
     orders: Any,
-    path,
     *,
     max_order: float | None = None,
     n_sidebands: int = 3,
     title: str | None = None,
-) -> Path:
+):
     """Order spectra with the mesh harmonics and their abnormal sidebands marked (Fig. 10).
 
     Parameters
@@ -153,10 +136,10 @@ def order_spectrum_figure(
         harmonics of ``O_m = orders.mesh`` are drawn as dashed lines, the sidebands
         ``h O_m +/- k O_as`` (``O_as = orders.sun_fault``, ``k = 1..n_sidebands``) marked with
         triangles.
-    path : path-like
-        PNG to write.
     max_order : float, optional
-        Right end of the order axis [cycles/rev]; default four mesh harmonics.
+        Right end of the order axis [cycles/rev]; default just past the upper sidebands of
+        the fourth mesh harmonic, ``4 O_m + (n_sidebands + 1/2) O_as``, so that the 4x line
+        and its sidebands stand inside the axes.
     n_sidebands : int, optional
         Sidebands marked on each side of each mesh harmonic.
     title : str, optional
@@ -164,16 +147,18 @@ def order_spectrum_figure(
 
     Returns
     -------
-    Path
+    matplotlib.figure.Figure
     """
     mesh_order, abnormal_order = _orders(orders)
-    top = 4 * mesh_order if max_order is None else float(max_order)
+    if max_order is None:
+        top = 4 * mesh_order + (n_sidebands + 0.5) * abnormal_order
+    else:
+        top = float(max_order)
     mesh = _multiples(mesh_order, top)
     k = np.arange(1, n_sidebands + 1)
     sidebands = np.concatenate([h + s * k * abnormal_order for h in mesh for s in (-1, 1)])
     return _spectrum_panels(
         panels,
-        path,
         top=top,
         lines=(mesh, {"color": "C3", "ls": "--", "lw": 0.7, "alpha": 0.7}, "mesh harmonics"),
         marks=(
@@ -187,7 +172,7 @@ def order_spectrum_figure(
     )
 
 
-def _spectrum_panels(panels, path, *, top, lines, marks, ylabel, title, legend) -> Path:
+def _spectrum_panels(panels, *, top, lines, marks, ylabel, title, legend):
     """Stacked spectra up to ``top`` with vertical ``lines`` and triangle ``marks``.
 
     ``lines`` is ``(orders, line style, label)``, ``marks`` ``(orders, colour, label)``; each
@@ -196,7 +181,7 @@ def _spectrum_panels(panels, path, *, top, lines, marks, ylabel, title, legend) 
     panels = _check_panels(panels, 2, "(title, OrderSpectrum)")
     line_orders, style, line_label = lines
     mark_orders, colour, mark_label = marks
-    plt, fig, axes = _axes(len(panels), title)
+    fig, axes = _axes(len(panels), title)
     for i, (ax, (name, spectrum)) in enumerate(zip(axes, panels, strict=True)):
         bins, amplitude = _spectrum(i, spectrum)
         shown = (bins > 0) & (bins <= top)
@@ -212,17 +197,16 @@ def _spectrum_panels(panels, path, *, top, lines, marks, ylabel, title, legend) 
         if i == 0:
             ax.legend(loc=legend, fontsize=8)
     axes[-1].set_xlabel("order [cycles per carrier revolution]")
-    return _save(plt, fig, path)
+    return fig
 
 
 def envelope_figure(
     panels: Sequence,
     orders: Any,
-    path,
     *,
     max_order: float | None = None,
     title: str | None = None,
-) -> Path:
+):
     """Envelope order spectra with the abnormal-order harmonics marked (Fig. 11).
 
     Parameters
@@ -232,8 +216,6 @@ def envelope_figure(
     orders : CharacteristicOrders
         The gear set's orders: the harmonics ``k O_as`` of ``O_as = orders.sun_fault`` are
         marked.
-    path : path-like
-        PNG to write.
     max_order : float, optional
         Right end of the order axis [cycles/rev]; default ten abnormal harmonics.
     title : str, optional
@@ -241,14 +223,13 @@ def envelope_figure(
 
     Returns
     -------
-    Path
+    matplotlib.figure.Figure
     """
     _, abnormal_order = _orders(orders)
     top = 10.5 * abnormal_order if max_order is None else float(max_order)
     harmonics = _multiples(abnormal_order, top)
     return _spectrum_panels(
         panels,
-        path,
         top=top,
         lines=(
             harmonics,
@@ -262,9 +243,24 @@ def envelope_figure(
     )
 
 
-def _angle_panels(panels, path, *, revolutions, remove_mean, ylabel, title) -> Path:
+def _zoom_window(angle: np.ndarray, period: float) -> tuple[float, float]:
+    """The first whole ``period`` of carrier angle [rad] that starts on a multiple of it."""
+    start = math.ceil(angle[0] / period - 1e-9) * period
+    if start + period > angle[-1]:
+        start = angle[0]
+    return start, start + period
+
+
+def _angle_panels(panels, *, revolutions, remove_mean, ylabel, title, zoom=None):
     panels = _check_panels(panels, 3, "(title, angle [rad], signal)")
-    plt, fig, axes = _axes(len(panels), title)
+    if zoom is not None and not (math.isfinite(zoom) and zoom > 0):
+        raise ValueError(f"zoom={zoom!r} must be a positive carrier angle [rad]")
+    if zoom is None:
+        fig, axes = _axes(len(panels), title)
+        zooms = [None] * len(panels)
+    else:
+        fig, grid = _axes(len(panels), title, columns=2, widths=(3, 1))
+        axes, zooms = grid[:, 0], grid[:, 1]
     right = 0.0
     for i, (ax, (name, angle, signal)) in enumerate(zip(axes, panels, strict=True)):
         angle, signal = _curve(i, angle, signal)
@@ -280,19 +276,30 @@ def _angle_panels(panels, path, *, revolutions, remove_mean, ylabel, title) -> P
             ax.axvline(2 * math.pi * turn, color="0.8", lw=0.5, zorder=0)
         ax.set_title(_label(i, len(panels), name), loc="left", fontsize=10)
         ax.set_ylabel(ylabel)
+        if zooms[i] is not None:
+            low, high = _zoom_window(angle, zoom)
+            inside = (angle >= low) & (angle <= high)
+            zooms[i].plot(angle[inside], signal[inside], lw=0.7, color="C0")
+            zooms[i].set_xlim(low, high)
+            zooms[i].sharey(ax)
+            zooms[i].tick_params(labelleft=False)
+            ax.axvspan(low, high, color="C1", alpha=0.25, lw=0, zorder=0)
+            zooms[i].set_title(f"one abnormal period ({zoom:.3g} rad)", loc="left", fontsize=9)
     axes[-1].set_xlim(0, right)
     axes[-1].set_xlabel("carrier angle [rad]")
-    return _save(plt, fig, path)
+    if zooms[-1] is not None:
+        zooms[-1].set_xlabel("carrier angle [rad]")
+    return fig
 
 
 def ias_waveform_figure(
     panels: Sequence,
-    path,
     revolutions: float | None = 5.0,
     *,
     remove_mean: bool = True,
+    abnormal_period: float | None = None,
     title: str | None = None,
-) -> Path:
+):
     """IAS fluctuation over the first ``revolutions`` carrier turns (Fig. 9: 5 turns, 31.4 rad).
 
     Parameters
@@ -300,32 +307,38 @@ def ias_waveform_figure(
     panels : sequence of (str, ndarray, ndarray)
         Title, carrier angle [rad] and IAS [rad/s] of each panel (e.g. ``EncoderIAS.angle``
         and ``.speed``).
-    path : path-like
-        PNG to write.
     revolutions : float or None, optional
         Carrier revolutions shown from the first sample (None: all).
     remove_mean : bool, optional
         Subtract each signal's mean, as the paper does (default True).
+    abnormal_period : float, optional
+        With it, each panel gets a zoom beside it on one period of this carrier angle [rad]
+        (one abnormal period ``2 pi / O_as``, shaded in the full trace), where a fault's
+        once-per-period impact can be seen: over five revolutions the mesh vibration fills
+        the trace.
     title : str, optional
         Title over all panels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     return _angle_panels(
         panels,
-        path,
         revolutions=revolutions,
         remove_mean=remove_mean,
         ylabel="IAS − mean [rad/s]" if remove_mean else "IAS [rad/s]",
         title=title,
+        zoom=abnormal_period,
     )
 
 
 def reconstruction_figure(
     panels: Sequence,
-    path,
     revolutions: float | None = 5.0,
     *,
     title: str | None = None,
-) -> Path:
+):
     """Abnormal-preserving reconstructions (Fig. 12).
 
     Parameters
@@ -333,16 +346,17 @@ def reconstruction_figure(
     panels : sequence of (str, ndarray, ndarray)
         Title, carrier angle [rad] and reconstructed IAS [rad/s]
         (``AbnormalReconstruction.signal``) of each panel.
-    path : path-like
-        PNG to write.
     revolutions : float or None, optional
         Carrier revolutions shown from the first sample (None: all).
     title : str, optional
         Title over all panels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     return _angle_panels(
         panels,
-        path,
         revolutions=revolutions,
         remove_mean=False,
         ylabel="reconstructed IAS [rad/s]",

@@ -10,28 +10,30 @@
   spectrum of its period average against the noise floor, with the SNR at the abnormal and
   mesh orders.
 
-matplotlib is imported inside the functions with the Agg backend.
+Each returns a :class:`matplotlib.figure.Figure` (the single-panel ones draw into a given
+``ax`` instead); none saves or selects a backend (write with
+:func:`planetias.scenarios.figure_io.save_figure`). matplotlib is imported only when drawing.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
+
+from .figure_io import new_figure
 
 __all__ = ["estimates_figure", "fit_figure", "quality_figure", "residual_figure"]
 
 _DPI = 130
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+def _figure_and_axes(ax, height: float = 3.4):
+    """``(figure, axes)``: a new 9 in wide figure, or the figure of the given axes."""
+    if ax is not None:
+        return ax.get_figure(), ax
+    fig = new_figure(9.0, height, dpi=_DPI)
+    return fig, fig.subplots()
 
 
 def _orders(samples: int, ppr: int) -> np.ndarray:
@@ -44,12 +46,12 @@ def _amplitude(x: np.ndarray) -> np.ndarray:
     return spectrum
 
 
-def fit_figure(result, path, ppr: int, title: str = "") -> Path:
-    """Measured against predicted carrier IAS, and the residual [rad/s]."""
-    plt = _pyplot()
+def fit_figure(result, title: str = ""):
+    """Measured against predicted carrier IAS, and the residual [rad/s] (a Figure)."""
     curves = result.fit_curves
     angle = np.asarray(curves["angle"])
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True, constrained_layout=True)
+    fig = new_figure(9.0, 5.2, dpi=_DPI)
+    top, bottom = fig.subplots(2, 1, sharex=True)
     mean = float(np.mean(curves["measured"]))
     what = "period average" if result.mode == "periodic" else "record"
     top.plot(angle, curves["measured"] - mean, lw=0.7, color="0.35", label=f"measured ({what})")
@@ -71,22 +73,22 @@ def fit_figure(result, path, ppr: int, title: str = "") -> Path:
         va="top",
         fontsize=8,
     )
-    path = Path(path)
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def residual_figure(result, path, ppr: int) -> Path:
-    """The residual's order spectrum with the abnormal and mesh orders and the noise floor."""
-    plt = _pyplot()
+def residual_figure(result, ppr: int, *, ax=None):
+    """The residual's order spectrum with the abnormal and mesh orders and the noise floor.
+
+    ``ppr`` is the encoder's lines per carrier revolution; returns the Figure (that of
+    ``ax`` when given).
+    """
     residual = np.asarray(result.fit_curves["residual"])
     orders = _orders(residual.size, ppr)
     amplitude = _amplitude(residual)
     q = result.quality
     noise = q.average_noise_rms if result.mode == "periodic" else q.noise_rms
     floor = 2.0 * noise / math.sqrt(residual.size)
-    fig, ax = plt.subplots(figsize=(9, 3.4), constrained_layout=True)
+    fig, ax = _figure_and_axes(ax)
     ax.semilogy(orders[1:], np.maximum(amplitude[1:], 1e-12), lw=0.6, color="C0")
     ax.axhline(floor, color="0.4", ls="--", lw=0.8, label="noise floor (rms at one order)")
     for height, (order, name) in zip(
@@ -107,10 +109,7 @@ def residual_figure(result, path, ppr: int) -> Path:
     ax.set_xlim(0, orders[-1])
     ax.legend(loc="lower right", fontsize=8)
     ax.set_title("residual order spectrum: what the model leaves")
-    path = Path(path)
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def _interval_panel(ax, estimate, label: str, truth_hint: str = "") -> None:
@@ -129,10 +128,10 @@ def _interval_panel(ax, estimate, label: str, truth_hint: str = "") -> None:
     ax.set_xlim(low - pad, high + pad)
 
 
-def estimates_figure(result, path) -> Path:
+def estimates_figure(result):
     """The condition's estimates with 95 % intervals, and the candidates' BIC weights."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(4, 1, figsize=(8, 6.4), constrained_layout=True)
+    fig = new_figure(8.0, 6.4, dpi=_DPI)
+    axes = fig.subplots(4, 1)
     est = result.estimates
     _interval_panel(axes[0], est["tooth_stiffness_loss"], "tooth stiffness loss [-]")
     _interval_panel(axes[1], est["eccentricity_depth"], "eccentricity depth [-]")
@@ -158,16 +157,16 @@ def estimates_figure(result, path) -> Path:
     axes[3].set_ylim(0, 1.15)
     axes[3].set_ylabel("BIC weight")
     axes[3].set_title(f"verdict: {result.verdict} ({result.criterion.upper()})", fontsize=9)
-    path = Path(path)
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def quality_figure(quality, average, ppr: int, path) -> Path:
-    """Order spectrum of a refused recording's period average against its noise floor."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 3.4), constrained_layout=True)
+def quality_figure(quality, average, ppr: int, *, ax=None):
+    """Order spectrum of a refused recording's period average against its noise floor.
+
+    ``average`` is the period average [rad/s] (or None), ``ppr`` the lines per carrier
+    revolution; returns the Figure (that of ``ax`` when given).
+    """
+    fig, ax = _figure_and_axes(ax)
     if average is not None:
         amplitude = _amplitude(np.asarray(average))
         orders = _orders(len(average), ppr)
@@ -196,7 +195,4 @@ def quality_figure(quality, average, ppr: int, path) -> Path:
     ax.set_xlabel("order [1/rev of the carrier]")
     ax.set_ylabel("period-average amplitude [rad/s]")
     ax.set_title(quality.reason or "recording quality", fontsize=8, wrap=True)
-    path = Path(path)
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
+    return fig

@@ -130,19 +130,24 @@ def ias_arrays(run: SimulationRun) -> bytes:
     return buffer.getvalue()
 
 
-def carrier_ias_figure(run: SimulationRun, path, revolutions: float = 5.0) -> None:
-    """Carrier IAS fluctuation over ``revolutions`` carrier turns, like Fig. 9."""
-    import matplotlib
+def carrier_ias_figure(run: SimulationRun, revolutions: float = 5.0, *, ax=None):
+    """Carrier IAS fluctuation over ``revolutions`` carrier turns, like Fig. 9.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Returns the :class:`matplotlib.figure.Figure` (that of ``ax`` when given); nothing is
+    saved (``figure_io.save_figure`` writes it).
+    """
+    from .figure_io import new_figure
 
     sol = run.solution
     count = min(
         sol.carrier_angle.size,
         round(revolutions * run.scenario.simulation.samples_per_revolution),
     )
-    fig, ax = plt.subplots(figsize=(9, 3.2), constrained_layout=True)
+    if ax is None:
+        fig = new_figure(9.0, 3.2, dpi=130)
+        ax = fig.subplots()
+    else:
+        fig = ax.get_figure()
     ax.plot(sol.carrier_angle[:count], sol.carrier_ias_fluctuation[:count], lw=0.7)
     ax.set_xlabel("carrier angle [rad]")
     ax.set_ylabel("carrier IAS − mean [rad/s]")
@@ -153,5 +158,4 @@ def carrier_ias_figure(run: SimulationRun, path, revolutions: float = 5.0) -> No
     ax.set_xlim(0, sol.carrier_angle[count - 1])
     for k in range(1, math.floor(sol.carrier_angle[count - 1] / (2 * math.pi)) + 1):
         ax.axvline(2 * math.pi * k, color="0.8", lw=0.5, zorder=0)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return fig

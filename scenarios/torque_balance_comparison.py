@@ -193,19 +193,18 @@ def pin_stiffness_sweep(scenario, key: str, values) -> dict:
     return {"key": key, "classical_hz": classical.tolist(), "rows": rows}
 
 
-def comparison_figure(results, orders, samples_per_rev, path, periods: float = 1.0) -> None:
-    """Carrier IAS over one excitation period and its order spectrum, one row per variant."""
-    import matplotlib
+def comparison_figure(results, orders, samples_per_rev, periods: float = 1.0):
+    """Carrier IAS over one excitation period and its order spectrum, one row per variant.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    Returns a :class:`matplotlib.figure.Figure` (write it with ``figure_io.save_figure``).
+    """
     from planetias.diagnostics import order_spectrum
 
+    from .figure_io import new_figure
+
     rows = len(results)
-    fig, axes = plt.subplots(
-        rows, 2, figsize=(11, 2.6 * rows), constrained_layout=True, squeeze=False
-    )
+    fig = new_figure(11.0, 2.6 * rows, dpi=120)
+    axes = fig.subplots(rows, 2, squeeze=False)
     for (left, right), result in zip(axes, results, strict=True):
         if result.carrier_ias is None:
             for ax in (left, right):
@@ -233,18 +232,21 @@ def comparison_figure(results, orders, samples_per_rev, path, periods: float = 1
         right.set_title(f"{result.variant}: order spectrum (mesh harmonics grey)")
         right.set_xlabel("order [per carrier revolution]")
         right.set_ylabel("[rad/s]")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
 
 
-def sweep_figure(sweep: dict, path) -> None:
-    """Natural frequencies of pin_compliant versus pin stiffness, classical's as lines."""
-    import matplotlib
+def sweep_figure(sweep: dict, *, ax=None):
+    """Natural frequencies of pin_compliant versus pin stiffness, classical's as lines.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Returns the :class:`matplotlib.figure.Figure` (that of ``ax`` when given).
+    """
+    from .figure_io import new_figure
 
-    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+    if ax is None:
+        fig = new_figure(7.0, 4.2, dpi=120)
+        ax = fig.subplots()
+    else:
+        fig = ax.get_figure()
     values = [row["value"] for row in sweep["rows"]]
     freqs = np.array([row["natural_frequencies_hz"] for row in sweep["rows"]])
     for column in freqs.T:
@@ -255,5 +257,4 @@ def sweep_figure(sweep: dict, path) -> None:
     ax.set_xlabel(f"{sweep['key']} [N/m]")
     ax.set_ylabel("natural frequency [Hz]")
     ax.set_title("pin_compliant (markers) approaches classical (dashed) as the pin stiffens")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig

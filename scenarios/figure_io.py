@@ -1,0 +1,71 @@
+"""Writing a figure to a file: the one place where a drawn figure becomes a PNG.
+
+The figure functions of this room (``*_figures.py``) build a
+:class:`matplotlib.figure.Figure` and return it; they never save, never select a backend and
+never show. A command writes the figure with :func:`save_figure`, which renders it in memory,
+writes the file atomically (a reader never sees half a PNG) and closes the figure.
+
+>>> figure = fit_figure(result, ppr)                      # doctest: +SKIP
+>>> save_figure(figure, out.path("fit.png"))              # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from .atomic import atomic_write_bytes
+
+__all__ = ["new_figure", "save_figure"]
+
+
+def new_figure(width: float, height: float, *, dpi: float = 130) -> Any:
+    """A :class:`matplotlib.figure.Figure` with constrained layout, not tied to pyplot.
+
+    Parameters
+    ----------
+    width, height : float
+        Size [inch].
+    dpi : float
+        Resolution of the saved file [dots/inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Drawn without any backend: in a notebook it displays as itself, and
+        :func:`save_figure` renders it to a file.
+    """
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=dpi, layout="constrained")
+
+
+def save_figure(figure: Any, path: str | os.PathLike[str]) -> Path:
+    """Write ``figure`` to ``path`` atomically (format from the suffix) and close it.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure to write, at its own dpi.
+    path : path-like
+        The file; its folder must exist. ``.png`` unless the suffix names another format
+        matplotlib writes (``.pdf``, ``.svg``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    target = Path(path)
+    kind = target.suffix.lstrip(".").lower() or "png"
+    buffer = io.BytesIO()
+    try:
+        figure.savefig(buffer, format=kind)
+    finally:
+        pyplot = sys.modules.get("matplotlib.pyplot")
+        if pyplot is not None:  # a figure made with pyplot is held by it until closed
+            pyplot.close(figure)
+    return atomic_write_bytes(target, buffer.getvalue())
