@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -141,10 +142,58 @@ class Solution:
         """IAS of one body [rad/s], e.g. ``'carrier'``."""
         return self.ias[self.dofs.index(name)]
 
-    @property
+    @cached_property
     def carrier_ias(self) -> np.ndarray:
-        """Carrier IAS [rad/s], what the encoder measures."""
-        return self.body("carrier")
+        """Carrier IAS [rad/s] as the carrier's encoder measures it (elapsed-time method).
+
+        Sample k is the line angle ``2 pi / PPR`` over the time between the crossings of
+        lines k-1 and k (:meth:`carrier_pulse_times`): the signal ``planetias record`` ->
+        ``diagnose`` analyses, so every command sees one observation model. The mean over
+        the nominal line interval (``ias`` of the carrier) is off by about 11 % of the
+        fluctuation on the paper's faulty set (``estimation/observation.py``): the lines
+        cross a few per cent of a line away from the nominal angles. One value per sample,
+        like ``carrier_angle``. On a periodic orbit of whole samples a period, the crossings
+        outside the samples (line 0's; the last one's when the carrier lags) are those one
+        period inside them; otherwise they are extrapolated (:meth:`_line_zero_time`).
+        """
+        phi = self.carrier_angle
+        step = phi[1] - phi[0]
+        omega_c = phi[-1] / self.time[-1]
+        times = self.carrier_pulse_times()
+        whole = None if self.orbit is None else self.orbit.period / step
+        if whole is not None and abs(whole - round(whole)) < 1e-9 and 2 <= whole < times.size:
+            # on the orbit, a crossing outside the samples is one a period inside them
+            whole, shift = round(whole), self.orbit.period / omega_c
+            times = times.copy()
+            times[-1] = times[-1 - whole] + shift  # after the last sample if the carrier lags
+            times[0] = times[whole] - shift  # before the first if it leads
+            first = times[whole - 1] - shift
+        else:
+            first = self._line_zero_time(step, omega_c)
+        return step / np.diff(np.concatenate([[first], times]))
+
+    def _line_zero_time(self, step: float, omega_c: float) -> float:
+        """When the line at ``carrier_angle[0] - step`` (0) passes, off the orbit [s].
+
+        From the first interval, whose start ``theta_c(0)`` the interval mean (``ias``)
+        holds exactly and whose rate there is the parabola's through ``theta_c(0)``,
+        ``theta_c(phi_1)`` and the rate at ``phi_1``: 4e-3 rad/s off (10 % of the
+        fluctuation) on the paper's faulty set, in that one sample; the last sample's
+        crossing is extrapolated likewise (:func:`_hermite`). On a periodic orbit of whole
+        samples a period both ends are exact (:attr:`carrier_ias`).
+        """
+        c = self.dofs.index("carrier")
+        start = self.carrier_angle[0] - step
+        theta1, rate1 = self.displacement[c, 0], self.velocity[c, 0] / omega_c
+        theta0 = theta1 - (self.ias[c, 0] - omega_c) * step / omega_c
+        rate0 = 2.0 * (theta1 - theta0) / step - rate1
+        nodes = np.array([start, self.carrier_angle[0]])
+        values, rates = np.array([theta0, theta1]), np.array([rate0, rate1])
+        crossing = np.array([start - theta0])
+        for _ in range(3):
+            theta_at, rate_at = _hermite(crossing, nodes, values, rates)
+            crossing = crossing - (crossing + theta_at - start) / (1.0 + rate_at)
+        return float(crossing[0] / omega_c)
 
     @property
     def carrier_ias_fluctuation(self) -> np.ndarray:
@@ -175,16 +224,6 @@ class Solution:
             theta_at, rate_at = _hermite(crossing, phi, theta, rate)
             crossing = crossing - (crossing + theta_at - phi) / (1.0 + rate_at)
         return crossing / omega_c
-
-    def carrier_encoder_ias(self) -> np.ndarray:
-        """Carrier IAS by the elapsed-time method from :meth:`carrier_pulse_times` [rad/s].
-
-        ``(2 pi / PPR) / (t_(k+1) - t_k)``: the mean speed over each line interval, what the
-        paper's encoder measures (one value fewer than the samples).
-        """
-        times = self.carrier_pulse_times()
-        step = self.carrier_angle[1] - self.carrier_angle[0]
-        return step / np.diff(times)
 
     def contact_loss(self) -> list[dict]:
         """Where a mesh force goes negative (loss of contact): mesh, planet, first angle."""

@@ -1,7 +1,5 @@
 """Encoder pulse times to IAS: elapsed-time method, quantization, bad inputs."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -67,14 +65,12 @@ def test_line_increments_shift_the_angles():
     assert ias.angle[-1] == pytest.approx(4 * np.pi - np.pi / PPR)
 
 
-def test_pulses_to_ias_is_vectorized():
-    """10**6 pulses in well under a second (about 0.03 s; a Python loop would take ~1 s).
-    The 10**7-pulse target is measured by benchmarks/diagnostics.py."""
+def test_a_million_pulses_give_a_million_intervals():
+    """The speed target (10**7 pulses) is measured by benchmarks/diagnostics.py."""
     times = np.arange(10**6) * (2 * np.pi / PPR / W0)
-    start = time.perf_counter()
     ias = ias_from_pulse_times(times, PPR)
-    assert time.perf_counter() - start < 0.5
     assert ias.speed.size == 10**6 - 1
+    np.testing.assert_allclose(ias.speed, W0, rtol=1e-9)
 
 
 @pytest.mark.parametrize(

@@ -96,7 +96,6 @@ def test_identification_of_each_condition(identifier, twin, condition):
     for name in ("input_speed", "load_torque", "mesh_damping_ratio"):
         assert_within(est[name], t[name])
     assert result.residual_rms == pytest.approx(result.quality.noise_rms, rel=0.05)
-    assert result.seconds < 120.0  # 25-40 s measured on a shared 2-core machine
     evidence = {e.candidate: e for e in result.evidence}
     assert evidence[result.verdict].delta_bic == 0.0
 

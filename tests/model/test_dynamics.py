@@ -105,14 +105,31 @@ def paper_run():
     return model, sim, sim.run()
 
 
-def test_mean_carrier_speed_is_input_over_ratio(paper_run):
-    model, _, sol = paper_run
-    expected = model.params.operating.input_speed / (1 + 84 / 21)
-    assert abs(sol.carrier_ias.mean() / expected - 1.0) < 1e-9
+def test_a_transient_carrier_runs_at_the_kinematic_speed():
+    """Started from the static state (no periodic orbit imposed), the encoder's mean speed
+    over the record is the input speed times Z_s / (Z_s + Z_r) from the tooth counts.
+
+    It fails for a wrong ratio (1 + 83/21 is 1 % off), for lines timed on the wrong clock,
+    or for a carrier that drifts (a torque chain that does not balance). Measured 2.3e-7 off
+    over the lines' total time and 1.1e-6 for the mean of the IAS samples (a mean of
+    reciprocals, and the transient's change of twist over the record).
+    """
+    from planetias.model.parameters import SunToothFault
+
+    model = PlanetaryModel(table1_parameters("paper", fault=SunToothFault(0, 0.3)))
+    settings = SimulationSettings(carrier_revolutions=0.25, steady_state="transient")
+    sol = Simulator(model, settings).run(floquet=False)
+    expected = model.params.operating.input_speed * 21 / (21 + 84)
+    step = sol.carrier_angle[1] - sol.carrier_angle[0]
+    pulses = sol.carrier_pulse_times()
+    mean_speed = step * (pulses.size - 1) / (pulses[-1] - pulses[0])
+    assert mean_speed == pytest.approx(expected, rel=2e-5)
+    assert sol.carrier_ias.mean() == pytest.approx(expected, rel=2e-5)
 
 
 def test_record_is_periodic_and_tiling_matches_direct_integration(paper_run):
-    """One period repeated equals the record integrated in one go (the carrier IAS).
+    """One period repeated equals the record integrated in one go (the carrier's mean speed
+    over each nominal line interval, ``Solution.ias``).
 
     Measured at the scenario's rtol = atol = 1e-8: 7.8e-5 of the IAS fluctuation's
     peak-to-peak, 1.2e-7 of the speed itself (the repeated period starts from the orbit's
@@ -124,19 +141,26 @@ def test_record_is_periodic_and_tiling_matches_direct_integration(paper_run):
     q, _ = model.unscale(np.column_stack([x0, direct]))
     c = model.dofs.index("carrier")
     ias = model.carrier_speed + np.diff(q[c]) / np.diff(np.concatenate([[0.0], sol.time]))
-    assert np.max(np.abs(ias - sol.carrier_ias)) < 2e-4 * np.ptp(sol.carrier_ias)
-    assert np.max(np.abs(ias - sol.carrier_ias)) < 1e-6 * model.carrier_speed
+    interval_mean = sol.body("carrier")
+    assert np.max(np.abs(ias - interval_mean)) < 2e-4 * np.ptp(interval_mean)
+    assert np.max(np.abs(ias - interval_mean)) < 1e-6 * model.carrier_speed
 
 
-def test_classical_mean_torques_balance_through_the_ratio():
+def test_classical_mean_output_torque_carries_the_load():
+    """The torque the carrier's shaft delivers, averaged over the record, is the load.
+
+    Measured 74.995 N m of 75 (7e-5 short) over a quarter revolution of the periodic orbit;
+    the band, 0.1 %, is what a steady state that passes the motor's torque on to the load
+    must meet.
+    (``ratio * T_motor = T_out`` would hold for any motion: it is the gear geometry.)
+    """
     from planetias.model.parameters import SunToothFault
 
     model = PlanetaryModel(table1_parameters("classical", fault=SunToothFault(0, 0.3)))
     sol = Simulator(model, SimulationSettings(carrier_revolutions=0.25)).run()
     torques = model.shaft_torques(sol.displacement.T)
     load = model.params.operating.load_torque
-    motor, output = torques["sun"].mean(), torques["carrier"].mean()
-    assert abs(model.ratio * motor - output) < 1e-9 * load
+    assert torques["carrier"].mean() == pytest.approx(load, rel=1e-3)
     static = model.static_state().shaft_torques
     assert static["sun"] == pytest.approx(load / model.ratio, rel=1e-12)
     assert static["carrier"] == pytest.approx(load, rel=1e-12)

@@ -109,10 +109,18 @@ def test_progress_draws_on_a_tty_after_the_delay():
     assert quick.getvalue() == ""
 
 
+def _wait_for(stream, text: str) -> None:
+    """Poll until ``text`` is on ``stream``: no bet on when a thread is scheduled."""
+    deadline = time.monotonic() + 60.0
+    while text not in stream.getvalue():
+        assert time.monotonic() < deadline, f"{text!r} never drawn"
+        time.sleep(0.01)
+
+
 def test_step_draws_elapsed_time_on_a_tty():
     stream = FakeTTY()
     with step("computing", stream=stream, delay=0.0):
-        time.sleep(0.1)
+        _wait_for(stream, "computing ...")  # the drawing thread's first line, however late
     text = stream.getvalue()
     assert "computing ... 0:00" in text and text.endswith("done\x1b[K\n")
     stream = FakeTTY()
