@@ -2,8 +2,10 @@
 
 Table 2 exactly; the qualitative pattern of Tables 3-4 (SER zero for the healthy set and
 rising for both fault and eccentricity; the reconstructed kurtosis rising for the fault, with
-or without eccentricity, and staying for the eccentricity); and the shipped scenarios' numbers
-against ``tests/golden/paper_conditions.json`` (regenerate: ``python tests/golden/regenerate.py``).
+or without eccentricity, and staying for the eccentricity), each claim written out here; the
+numbers of Tables 3-4 against the paper's within stated bands, and the one known miss as a
+strict xfail; and the shipped scenarios' numbers against ``tests/golden/paper_conditions.json``
+(regenerate: ``python tests/golden/regenerate.py``). docs/validation.md records the numbers.
 """
 
 import json
@@ -13,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from planetias.model.orders import characteristic_orders
-from planetias.scenarios.paper_report import pattern_checks
+from planetias.scenarios.paper_report import PAPER_TABLE_3, PAPER_TABLE_4
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 sys.path.insert(0, str(GOLDEN))
@@ -40,10 +42,62 @@ def computed():
 
 @pytest.mark.slow
 def test_the_papers_pattern_holds(computed):
-    entries = {name: dict(values) for name, values in computed.items()}
-    checks = pattern_checks(entries)
-    failed = [k for k, v in checks.items() if v is False]
-    assert checks["all_hold"], (failed, computed)
+    """Section 5.2's claims, each against a number (not the report's own pattern checks).
+
+    The healthy set's reconstruction is numerical residue (its rms is 1e-5 of the raw one),
+    so the reconstructed kurtoses are compared with a Gaussian's 3, not with it.
+    """
+    h, f = computed["healthy"], computed["sun_fault"]
+    e, b = computed["sun_eccentricity"], computed["sun_fault_eccentricity"]
+    assert h["reconstructed_rms_ratio"] < 1e-4
+    assert max(h["ser"]) < 1e-4  # Table 4: zero for the healthy set (measured 4e-6)
+    assert min(f["ser"]) > 0.1 and min(b["ser"]) > 0.1  # the fault raises every SER
+    assert min(e["ser"]) > 0.01  # and so does the eccentricity: SER cannot tell them apart
+    for faulty in (f, b):  # Table 3: the fault's jitters raise the reconstructed kurtosis
+        assert faulty["kurtosis_reconstructed"] > 3.0 + 1.5
+        assert faulty["kurtosis_reconstructed"] > e["kurtosis_reconstructed"] + 1.5
+    assert abs(e["kurtosis_reconstructed"] - 3.0) < 1.0  # and the eccentricity's does not
+
+
+@pytest.mark.slow
+def test_table_3_within_the_stated_bands(computed):
+    """Raw kurtosis: all four near-Gaussian, within 0.7 of the paper's (ours 2.91-3.25, the
+    paper's 3.34-3.54). Reconstructed: the eccentricity's within 0.1 of the paper's 3.46; the
+    fault's above the paper's, by at most 2.5 (9.14 and 8.41 against 6.87 and 6.23: the
+    fault size is assumed, docs/validation.md section 2)."""
+    for name, (raw, _) in PAPER_TABLE_3.items():
+        assert computed[name]["kurtosis_raw"] == pytest.approx(raw, abs=0.7), name
+    ecc = computed["sun_eccentricity"]["kurtosis_reconstructed"]
+    assert ecc == pytest.approx(PAPER_TABLE_3["sun_eccentricity"][1], abs=0.1)
+    for name in ("sun_fault", "sun_fault_eccentricity"):
+        excess = computed[name]["kurtosis_reconstructed"] - PAPER_TABLE_3[name][1]
+        assert 0.0 < excess < 2.5, (name, excess)
+
+
+@pytest.mark.slow
+def test_table_4_within_the_stated_bands(computed):
+    """The cells the simulation matches: the healthy zeros; the eccentricity's 1x within 25 %
+    (0.110 against 0.094, by the choice of depth); the 2x SER of the fault with and without
+    eccentricity within 15 % (0.94 and 0.97 against 1.044 and 1.053)."""
+    assert max(computed["healthy"]["ser"]) < 1e-4
+    assert computed["sun_eccentricity"]["ser"][0] == pytest.approx(
+        PAPER_TABLE_4["sun_eccentricity"][0], rel=0.25
+    )
+    for name in ("sun_fault", "sun_fault_eccentricity"):
+        assert computed[name]["ser"][1] == pytest.approx(PAPER_TABLE_4[name][1], rel=0.15)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="known miss (docs/validation.md section 2): Table 4's fault SER grows from 1x to "
+    "3x (0.184, 1.044, 1.661); ours falls (1.61, 0.94, 0.27), pointing to a stiffness series "
+    "with less content around the 2nd-3rd mesh harmonics than the paper's",
+)
+def test_table_4_fault_ser_grows_with_the_mesh_harmonic(computed):
+    for name in ("sun_fault", "sun_fault_eccentricity"):
+        first, second, third = computed[name]["ser"]
+        assert first < second < third, name
 
 
 @pytest.mark.slow

@@ -202,9 +202,13 @@ def test_paper_healthy_fault_and_eccentricity_are_told_apart(paper_verdicts):
 
 
 @pytest.mark.slow
-def test_paper_both_reads_as_a_localized_fault(paper_verdicts):
-    """The known limit of the first-harmonic heuristic (module docstring): the fault's comb
-    with or without the eccentricity gives about the same ratio, far below the threshold."""
+def test_fault_with_eccentricity_reads_as_a_localized_fault_as_the_paper_claims(paper_verdicts):
+    """The paper's own outcome (Sections 5.2 and 6): with or without eccentricity a localized
+    fault shows as jitters and a high reconstructed kurtosis, so the fault is what is found;
+    its test rig's faulty gearbox is "a sun gear localized fault combined with eccentricity".
+    Here too: the fault's comb with or without the eccentricity gives about the same
+    first-harmonic ratio, far below the threshold that would add the eccentricity (module
+    docstring), so the verdict does not say "both"."""
     both, truth = paper_verdicts["sun_fault_eccentricity"]
     assert truth == "both"
     assert both.label == "localized fault"

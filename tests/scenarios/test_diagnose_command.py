@@ -60,7 +60,9 @@ def diagnoses(recordings):
 @pytest.mark.slow
 def test_the_verdicts_of_the_paper_conditions(diagnoses):
     labels = {name: d["verdict"] for name, d in diagnoses.items()}
-    # "both" reads as a localized fault: the documented limit of the first-harmonic heuristic
+    # the fault with eccentricity reads as a localized fault: the paper's claim (Sections 5.2
+    # and 6: the jitters and kurtosis find the fault whatever the eccentricity), and the
+    # documented limit of the first-harmonic heuristic, which does not add "both"
     assert labels == {
         "healthy": "healthy",
         "sun_fault": "localized fault",
