@@ -15,7 +15,7 @@ need (DESIGN.md section 5: no ``if_else`` inside the integrator).
 
 The mesh stiffness jumps where a pair enters or leaves contact, so a truncated series shows
 Gibbs oscillations there; :class:`FitError` reports the residual relative to the data's
-peak-to-peak (for Table 1 with 15 harmonics see docs/validation_stiffness.md).
+peak-to-peak (for Table 1 with 15 harmonics see docs/validation.md section 3.5).
 """
 
 from __future__ import annotations

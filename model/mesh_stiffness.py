@@ -13,7 +13,7 @@ The total mesh stiffness is the sum over the pairs in contact, ``k(u) = sum_n k_
 For Table 1 (centre distance 39 mm) the sun-planet contact ratio is 1.615 and the ring-planet
 one 1.397.
 
-Model choices (see docs/validation_stiffness.md): external teeth are clamped at their root
+Model choices (docs/validation.md section 3.1): external teeth are clamped at their root
 circle, with a straight radial flank between the root and base circles (``root='base_circle'``
 reproduces the paper's Eqs. 9-11 exactly); internal (ring) teeth use their own involute
 section; the fillet-foundation compliance (Sainsot et al. 2004) is off by default, as in the

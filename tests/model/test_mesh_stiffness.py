@@ -133,7 +133,7 @@ def test_iso_helper_reproduces_the_iso_tr_6336_30_example():
 
 
 def test_single_pair_stiffness_against_iso_6336_single_stiffness():
-    """Independent check (docs/validation_stiffness.md): ISO 6336-1 c' = C_M c'_th, C_M = 0.8.
+    """Independent check (docs/validation.md section 3.4): ISO 6336-1 c' = C_M c'_th, C_M = 0.8.
 
     The ISO value includes the gear body, so it is compared with the root-clamped teeth plus
     the fillet foundation; the tolerance (15 %) is the spread between published potential
@@ -150,7 +150,7 @@ def test_fourier_fit_of_the_healthy_mesh_with_15_harmonics():
         pair = pair_stiffness(GEARSET, mesh)
         series = pair.fourier(15)
         error = series.fit_error
-        assert error.rms < 0.08  # Gibbs at the contact jumps; docs/validation_stiffness.md
+        assert error.rms < 0.08  # Gibbs at the contact jumps; docs/validation.md 3.5
         assert error.max < 0.55  # the series passes the midpoint of each jump
         assert series.mean == pytest.approx(pair.curve.integral(), rel=1e-10)
         u = np.arange(4096) / 4096
