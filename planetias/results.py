@@ -62,22 +62,9 @@ class Simulation:
 
     def plot(self, ax=None, revolutions: float = 5.0):
         """The carrier IAS fluctuation over ``revolutions`` carrier turns (like Fig. 9)."""
-        figure, ax = _axes_figure(ax)
-        sol = self.solution
-        spr = self.scenario.simulation.samples_per_revolution
-        count = max(2, min(sol.carrier_angle.size, round(revolutions * spr)))
-        ax.plot(sol.carrier_angle[:count], sol.carrier_ias_fluctuation[:count], lw=0.7)
-        ax.set_xlabel("carrier angle [rad]")
-        ax.set_ylabel("carrier IAS − mean [rad/s]")
-        ax.set_title(
-            f"{self.scenario.name}: {self.scenario.parameters.condition.label}, "
-            f"{self.scenario.parameters.options.torque_balance} torque balance"
-        )
-        end = sol.carrier_angle[count - 1]
-        for k in range(1, int(np.floor(end / (2 * np.pi))) + 1):
-            ax.axvline(2 * np.pi * k, color="0.8", lw=0.5, zorder=0)
-        ax.set_xlim(0, end)
-        return figure
+        from planetias.scenarios.simulation_report import carrier_ias_figure
+
+        return carrier_ias_figure(self.run, revolutions, ax=ax)
 
 
 @dataclass(frozen=True)
@@ -254,7 +241,12 @@ class Identification:
         return self.document
 
     def plot(self, ax=None):
-        """The selected model against the measured period average (``fit.png``)."""
+        """The selected model against the measured period average: ``fit.png`` (with the
+        residual below) on a new figure, the fit alone into given axes."""
+        if ax is None:
+            from planetias.scenarios.identify_figures import fit_figure
+
+            return fit_figure(self.result, title=str(self.document.get("recording", "")))
         figure, ax = _axes_figure(ax)
         curves = self.result.fit_curves
         angle = np.asarray(curves["angle"])
