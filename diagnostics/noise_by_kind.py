@@ -29,7 +29,7 @@ import numpy as np
 from ._validation import check_positive_int
 from .encoder import pulse_intervals
 
-__all__ = ["NoiseByKind", "noise_by_kind"]
+__all__ = ["NoiseByKind", "noise_by_kind", "relative_intervals"]
 
 
 @dataclass(frozen=True)
@@ -142,19 +142,7 @@ def noise_by_kind(
             f"noise by kind needs two whole revolutions ({2 * ppr + 1} pulses at {ppr=}); "
             f"got {t.size} pulses"
         )
-    flat = dt[: revolutions * ppr]
-    rev_time = flat.reshape(revolutions, ppr).sum(axis=1)
-    # the slow trend: each revolution's mean interval at its centre, linear in between and
-    # extrapolated at the ends, so that a drift leaves no ramp within a revolution
-    centres = (np.arange(revolutions) + 0.5) * ppr - 0.5
-    index = np.arange(flat.size)
-    means = rev_time / ppr
-    trend = np.interp(index, centres, means)
-    first_slope = (means[1] - means[0]) / ppr
-    last_slope = (means[-1] - means[-2]) / ppr
-    trend = np.where(index < centres[0], means[0] + (index - centres[0]) * first_slope, trend)
-    trend = np.where(index > centres[-1], means[-1] + (index - centres[-1]) * last_slope, trend)
-    u = (flat / trend - 1.0).reshape(revolutions, ppr)
+    u, rev_time = relative_intervals(dt, ppr)
     pattern_u = u.mean(axis=0)
     white_u_var = ((u - pattern_u) ** 2).sum() / ((revolutions - 1) * ppr)
     speed = 2 * math.pi * revolutions / rev_time.sum()
@@ -191,3 +179,37 @@ def noise_by_kind(
         drift_percent=drift,
         quantization_rms=quantization,
     )
+
+
+def relative_intervals(dt: np.ndarray, ppr: int) -> tuple[np.ndarray, np.ndarray]:
+    """The intervals of whole revolutions relative to their slow trend, minus 1.
+
+    Parameters
+    ----------
+    dt : ndarray, shape (n,)
+        Pulse intervals [s], at least ``2 ppr``.
+    ppr : int
+        Pulses per revolution.
+
+    Returns
+    -------
+    u : ndarray, shape (R, ppr)
+        ``dt / trend - 1`` by revolution and interval; the trend is each revolution's mean
+        interval at its centre, linear in between and extrapolated at the ends, so that a
+        drift leaves no ramp within a revolution (and a whole revolution's sum holds every
+        line once: the line pattern does not enter it).
+    rev_time : ndarray, shape (R,)
+        Duration of each revolution [s].
+    """
+    revolutions = dt.size // ppr
+    flat = dt[: revolutions * ppr]
+    rev_time = flat.reshape(revolutions, ppr).sum(axis=1)
+    centres = (np.arange(revolutions) + 0.5) * ppr - 0.5
+    index = np.arange(flat.size)
+    means = rev_time / ppr
+    trend = np.interp(index, centres, means)
+    first_slope = (means[1] - means[0]) / ppr
+    last_slope = (means[-1] - means[-2]) / ppr
+    trend = np.where(index < centres[0], means[0] + (index - centres[0]) * first_slope, trend)
+    trend = np.where(index > centres[-1], means[-1] + (index - centres[-1]) * last_slope, trend)
+    return (flat / trend - 1.0).reshape(revolutions, ppr), rev_time

@@ -1,0 +1,128 @@
+"""Line-error calibration: the pattern back from pulse trains built without the calibration code.
+
+The trains are edge times of an analytic motion: the time at which the carrier reaches angle
+``theta`` is ``theta / speed`` plus a slow drift plus a gear response fixed in angle (orders
+4, 12 and 84, in proportion to the load), evaluated at each line's true angle ``2 pi l / ppr +
+e_l``, with white jitter on every edge. The tolerances follow from that jitter: an edge's
+angle is off by ``jitter * speed``, and a line's error averaged over R revolutions by that
+over ``sqrt(R)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planetias.diagnostics.line_calibration import (
+    align_line_errors,
+    calibrate_line_errors,
+    corrected_edge_times,
+    line_pattern,
+)
+
+PPR = 1000
+SPEED = 18.85  # [rad/s] the paper's carrier
+JITTER = 20e-9  # [s]
+REVOLUTIONS = 10
+GEAR_ORDERS = 4.0 * np.arange(1, PPR // 8 + 1)
+
+
+def drawn_errors(seed: int = 7, rms: float = 20e-6) -> np.ndarray:
+    e = np.random.default_rng(seed).standard_normal(PPR) * rms
+    return e - e.mean()
+
+
+def edge_times(errors, *, load: float, speed: float = SPEED, first_line: int = 0, seed: int = 0):
+    """Edge times [s] of lines at ``2 pi l / ppr + errors[l]`` under an analytic motion."""
+    n = np.arange(REVOLUTIONS * PPR + 1)
+    lines = (first_line + n) % PPR
+    theta = 2 * math.pi * n / PPR + errors[lines]
+    # the gear's response: a lag fixed in angle [rad of carrier], in proportion to the load
+    lag = load * (
+        3e-6 * np.sin(12 * theta + 0.4) + 1e-6 * np.sin(4 * theta) + 4e-7 * np.sin(84 * theta)
+    )
+    drift = 2e-4 * theta**2 / (2 * math.pi * REVOLUTIONS)  # speed falls ~0.4 % over the record
+    t = 0.01 + (theta + lag + drift) / speed
+    return t + JITTER * np.random.default_rng(seed).standard_normal(t.size)
+
+
+def angle_noise(revolutions: int = REVOLUTIONS) -> float:
+    """RMS error of one line's estimated error [rad] from the jitter alone."""
+    return JITTER * SPEED / math.sqrt(revolutions)
+
+
+def test_no_load_recovers_the_pattern_within_its_noise():
+    truth = drawn_errors()
+    times = edge_times(truth, load=0.0, first_line=37)
+    cal = calibrate_line_errors([line_pattern(times, PPR, first_line=37)], [0.0], GEAR_ORDERS)
+    assert cal.method == "no-load" and cal.separated and cal.separation_gain == pytest.approx(1)
+    error = np.sqrt(np.mean((cal.line_errors - truth) ** 2))
+    assert error < 1.3 * angle_noise()  # 20 urad of pattern down to ~0.1 urad
+    # the stated standard deviation is what the jitter gives
+    assert cal.noise_rms == pytest.approx(angle_noise(), rel=0.25)
+    assert cal.residual_ratio is None
+
+
+def test_two_loads_separate_the_gears_and_equal_loads_do_not():
+    truth = drawn_errors(seed=3)
+    heavy = line_pattern(edge_times(truth, load=1.0, seed=1), PPR)
+    light = line_pattern(edge_times(truth, load=0.4, speed=0.7 * SPEED, seed=2), PPR)
+    cal = calibrate_line_errors([heavy, light], [75.0, 30.0], GEAR_ORDERS)
+    assert cal.method == "loads" and cal.separated
+    error = np.sqrt(np.mean((cal.line_errors - truth) ** 2))
+    assert error < 3 * cal.noise_rms
+    assert error < 1e-6  # the gear's lag is 3 urad at order 12 alone
+    # x = 1, 0.4 of the load: P = (Q_light - 0.4 Q_heavy) / 0.6 has sqrt(1 + 0.16) / 0.6 of
+    # one recording's noise, sqrt(2) times that of the two averaged
+    assert cal.separation_gain == pytest.approx(math.sqrt(2 * 1.16) / 0.6, rel=0.1)
+    assert 0.7 < cal.residual_ratio < 1.3
+    # the same loads (two speeds): the gear orders are left out, not mistaken for the pattern
+    other = line_pattern(edge_times(truth, load=1.0, speed=0.7 * SPEED, seed=4), PPR)
+    equal = calibrate_line_errors([heavy, other], [75.0, 75.0], GEAR_ORDERS)
+    assert equal.method == "equal loads" and not equal.separated
+    spectrum = np.fft.rfft(truth)
+    spectrum[GEAR_ORDERS.astype(int)] = 0.0
+    away = np.fft.irfft(spectrum, n=PPR)  # the truth away from the gear orders
+    assert np.sqrt(np.mean((equal.line_errors - away) ** 2)) < 3 * equal.noise_rms
+
+
+def test_a_wrong_load_ratio_shows_in_the_residual():
+    truth = drawn_errors(seed=5)
+    a = line_pattern(edge_times(truth, load=1.0, seed=1), PPR)
+    b = line_pattern(edge_times(truth, load=0.5, seed=2), PPR)
+    c = line_pattern(edge_times(truth, load=0.0, seed=3), PPR)
+    right = calibrate_line_errors([a, b, c], [1.0, 0.5, 0.0], GEAR_ORDERS)
+    wrong = calibrate_line_errors([a, b, c], [1.0, 0.9, 0.0], GEAR_ORDERS)
+    assert right.residual_ratio < 1.3
+    assert wrong.residual_ratio > 3
+
+
+def test_correction_and_alignment():
+    truth = drawn_errors(seed=11)
+    cal = calibrate_line_errors(
+        [line_pattern(edge_times(truth, load=0.0, first_line=5), PPR, first_line=5)],
+        [0.0],
+        GEAR_ORDERS,
+    )
+    later = edge_times(truth, load=1.0, first_line=613, seed=9)
+    first, correlation = align_line_errors(later, PPR, cal.line_errors, gear_orders=GEAR_ORDERS)
+    assert first == 613 and correlation > 0.9
+    fixed = corrected_edge_times(later, PPR, cal.line_errors, first_line=first)
+    ideal = edge_times(np.zeros(PPR), load=1.0, first_line=613, seed=9)
+    # the correction takes the edges to ideal lines up to the calibration's noise
+    residual = np.sqrt(np.mean((fixed - ideal) ** 2)) * SPEED
+    assert residual < 1.5 * angle_noise()
+    assert np.sqrt(np.mean((later - ideal) ** 2)) * SPEED > 10e-6
+
+
+def test_bad_input_is_refused():
+    truth = drawn_errors()
+    p = line_pattern(edge_times(truth, load=0.0), PPR)
+    with pytest.raises(ValueError, match="one load per pattern"):
+        calibrate_line_errors([p], [0.0, 1.0], GEAR_ORDERS)
+    with pytest.raises(ValueError, match="three whole revolutions"):
+        line_pattern(edge_times(truth, load=0.0)[: 2 * PPR], PPR)
+    with pytest.raises(ValueError, match=r"line_errors must have shape \(1000,\)"):
+        corrected_edge_times(np.arange(10.0), PPR, np.zeros(999))
