@@ -27,13 +27,15 @@ def add_encoder_artefacts(
     seed: int = 0,
     line_pattern_seed: int | None = None,
     line_offsets=None,
+    first_line: int = 0,
 ) -> np.ndarray:
     """Ideal rising-edge times with speed noise, line-spacing error and jitter added [s].
 
     Parameters
     ----------
     times : array_like, shape (n,)
-        Ideal rising-edge times [s], strictly increasing, edge ``i`` at line ``i mod ppr``.
+        Ideal rising-edge times [s], strictly increasing, edge ``i`` at line
+        ``(first_line + i) mod ppr``.
     ppr : int
         Lines per revolution.
     ias_noise_rad_per_s : float, optional
@@ -56,6 +58,9 @@ def add_encoder_artefacts(
     line_offsets : array_like, shape (ppr,), optional
         The line offsets themselves [rad] (a calibration, ``encoder.line_error_file``), used
         as given instead of drawn; ``line_error_rms_rad`` must then be 0.
+    first_line : int, optional
+        Line of the first edge: offset ``k`` (drawn or given) belongs to line ``k``, the
+        index line being 0.
 
     Returns
     -------
@@ -120,7 +125,7 @@ def add_encoder_artefacts(
     if offsets is not None and offsets.any():
         dt = np.diff(t)
         local = np.concatenate([dt[:1], 0.5 * (dt[1:] + dt[:-1]), dt[-1:]])
-        t = t + offsets[np.arange(t.size) % ppr] * (local / step)
+        t = t + offsets[(int(first_line) + np.arange(t.size)) % ppr] * (local / step)
         _check_order(
             t,
             *(

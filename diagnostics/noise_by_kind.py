@@ -61,6 +61,11 @@ class NoiseByKind:
         The counter's share of ``white_rms`` when the times are ticks [rad/s]: the speed
         error of an interval measured as a difference of two floored tick values,
         ``speed * (1 / clock_hz) / (sqrt(6) * interval)``.
+    protected_orders : tuple of int
+        The integer orders left out of ``pattern_spectrum`` (zero there).
+    white_amplitude : float
+        RMS amplitude ``2 |c|`` of the white noise at one order of the synchronous average
+        [rad/s], ``2 white_rms / sqrt(R ppr)`` (the convention of ``pattern_spectrum``).
     """
 
     mean_speed: float
@@ -72,6 +77,24 @@ class NoiseByKind:
     white_per_order: float
     drift_percent: float
     quantization_rms: float | None
+    protected_orders: tuple[int, ...] = ()
+    white_amplitude: float = math.nan
+
+    def pattern_near(self, order: float, width: int = 20) -> float:
+        """RMS amplitude of the fixed pattern at an order [rad/s], from the unprotected integer
+        orders within ``width`` of it, its white share taken out.
+
+        A line pattern's spectrum is smooth across orders, so its neighbours say what it puts
+        at a protected (gear) order, where the gears' own response hides it.
+        """
+        k = np.arange(
+            max(1, round(order) - width), min(self.pattern_spectrum.size, round(order) + width + 1)
+        )
+        k = k[~np.isin(k, self.protected_orders)]
+        if not k.size:
+            return 0.0
+        power = float(np.mean(self.pattern_spectrum[k] ** 2)) - self.white_amplitude**2
+        return math.sqrt(max(power, 0.0))
 
     def at_order(self, order: float) -> dict:
         """Noise at one order [rad/s]: the white share, the pattern's (integer orders only)
@@ -151,10 +174,12 @@ def noise_by_kind(
     amplitude[0] = 0.0  # the mean interval is the speed, not an error
     if ppr % 2 == 0:
         amplitude[-1] /= 2
+    protected = []
     for order in np.atleast_1d(np.asarray(protect_orders, dtype=np.float64)):
         k = round(order)
         if abs(order - k) < 1e-6 and 0 <= k < amplitude.size:
             amplitude[k] = 0.0
+            protected.append(int(k))
     white = speed * math.sqrt(white_u_var)
     averaged = white / math.sqrt(revolutions)
     # power of the pattern (Parseval on the kept lines), less the white share of the mean
@@ -178,6 +203,8 @@ def noise_by_kind(
         white_per_order=white * math.sqrt(2.0 / (revolutions * ppr)),
         drift_percent=drift,
         quantization_rms=quantization,
+        protected_orders=tuple(sorted(set(protected))),
+        white_amplitude=2.0 * white / math.sqrt(revolutions * ppr),
     )
 
 

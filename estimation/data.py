@@ -10,12 +10,13 @@ start at line 2; an encoder with an index pulse starts wherever the index says.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from planetias.diagnostics import ias_from_pulse_times
+from planetias.diagnostics import NoiseByKind, ias_from_pulse_times
 
 __all__ = [
     "MeasuredIAS",
@@ -61,12 +62,17 @@ class MeasuredIAS:
         Lines per carrier revolution [-].
     source : str
         Where the recording came from.
+    noise : NoiseByKind or None
+        The encoder noise by kind of the pulse train it came from
+        (:func:`planetias.diagnostics.noise_by_kind`, the gear orders protected); with it,
+        :func:`assess_recording` weighs each order against the noise really there.
     """
 
     speed: np.ndarray
     end_line: np.ndarray
     ppr: int
     source: str = "<recording>"
+    noise: NoiseByKind | None = None
 
     def __post_init__(self) -> None:
         speed = np.asarray(self.speed, dtype=float)
@@ -152,7 +158,7 @@ class MeasuredIAS:
             return self, math.nan
         drift = 100.0 * float(trend.max() - trend.min()) / mean
         corrected = self.speed * (mean / trend)
-        return MeasuredIAS(corrected, self.end_line, self.ppr, self.source), drift
+        return dataclasses.replace(self, speed=corrected), drift
 
     @property
     def revolutions(self) -> float:
@@ -287,6 +293,12 @@ class RecordingQuality:
         :data:`MIN_SNR`), or the record is shorter than one excitation period.
     reason : str
         Why not, in words ('' when identifiable).
+    noise_at_orders : tuple of dict
+        With the recording's noise by kind: at the abnormal and the meshing order, the white
+        noise's and the fixed pattern's rms amplitude there [rad/s] and which limits
+        (``()`` without).
+    limiting_noise : str
+        ``'white noise'`` or ``'fixed pattern'`` at the abnormal order ('' without).
     """
 
     intervals: int
@@ -305,6 +317,8 @@ class RecordingQuality:
     snr_mesh: float
     identifiable: bool
     reason: str
+    noise_at_orders: tuple = ()
+    limiting_noise: str = ""
 
 
 MIN_SNR = 3.0
@@ -382,7 +396,12 @@ def assess_recording(
     fluctuation = average.mean - average.mean.mean()
     amplitudes = [_line_amplitude(fluctuation, o, data.ppr) for o in (abnormal_order, mesh_order)]
     amplitudes = [math.nan if a is None else a for a in amplitudes]
-    snr = [a / floor if floor > 0 else math.inf for a in amplitudes]
+    floors = [floor, floor]
+    by_order: tuple = ()
+    if data.noise is not None:
+        by_order = tuple(_noise_at(data.noise, o) for o in (abnormal_order, mesh_order))
+        floors = [math.hypot(n["white_rad_per_s"], n["pattern_rad_per_s"]) for n in by_order]
+    snr = [a / f if f > 0 else math.inf for a, f in zip(amplitudes, floors, strict=True)]
     snr = [0.0 if math.isnan(s) else s for s in snr]
     ok = max(snr) >= MIN_SNR
     reason = ""
@@ -392,7 +411,11 @@ def assess_recording(
             f"the abnormal order {abnormal_order:g} at SNR {snr[0]:.2f} and the meshing order "
             f"{mesh_order:g} at SNR {snr[1]:.2f} (both below {MIN_SNR:g}; noise "
             f"{noise:.3g} rad/s rms per interval, {average_noise:.3g} rad/s in the average): "
-            "a longer or cleaner recording is needed"
+            + (
+                "a longer or cleaner recording is needed"
+                if not by_order
+                else _remedy(data, by_order[0], snr[0])
+            )
         )
     return RecordingQuality(
         data.size,
@@ -411,4 +434,40 @@ def assess_recording(
         snr[1],
         ok,
         reason,
+        by_order,
+        by_order[0]["limit"] if by_order else "",
+    )
+
+
+def _noise_at(noise: NoiseByKind, order: float) -> dict:
+    white, pattern = noise.white_amplitude, noise.pattern_near(order)
+    return {
+        "order": float(order),
+        "white_rad_per_s": white,
+        "pattern_rad_per_s": pattern,
+        "limit": "fixed pattern" if pattern > white else "white noise",
+    }
+
+
+def _remedy(data: MeasuredIAS, at: dict, snr: float) -> str:
+    """What limits at the abnormal order and what would help, in words."""
+    white, pattern = at["white_rad_per_s"], at["pattern_rad_per_s"]
+    if at["limit"] == "fixed pattern":
+        return (
+            f"at order {at['order']:g} the encoder's fixed line pattern ({pattern:.3g} rad/s, "
+            f"white noise {white:.3g}) limits, and averaging does not lower it: calibrate the "
+            "encoder (planetias encoder-calibrate, then --encoder FILE.json)"
+        )
+    longer = data.revolutions * (MIN_SNR / max(snr, 1e-3)) ** 2
+    q = data.noise.quantization_rms if data.noise is not None else None
+    counter = ""
+    if q is not None and q > 0.5 * data.noise.white_rms:
+        counter = (
+            f"; the counter's quantization is {q / data.noise.white_rms:.0%} of it: a faster "
+            "counter clock lowers it"
+        )
+    return (
+        f"at order {at['order']:g} white timing noise ({white:.3g} rad/s, fixed pattern "
+        f"{pattern:.3g}) limits and falls with averaging: about {longer:.3g} carrier "
+        f"revolutions would reach SNR {MIN_SNR:g}{counter}"
     )

@@ -200,6 +200,7 @@ def diagnose_command(args) -> int:
             protect_orders=gear_protected_orders(scenario, ppr) if args.remove_line_error else (),
             min_pulses=need,
             min_pulses_reason=why,
+            encoder=args.encoder,
         )
     say_report(processed, args.quiet)
     for note in notes:

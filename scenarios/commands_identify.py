@@ -34,7 +34,14 @@ from .command_support import (
     jsonable,
     load_from_args,
 )
-from .commands_recording import add_pulse_options, process_pulses, read_for_command, say_report
+from .commands_recording import (
+    add_pulse_options,
+    gear_protected_orders,
+    noise_report,
+    process_pulses,
+    read_for_command,
+    say_report,
+)
 from .recording_checks import check_metadata
 
 __all__ = ["register", "summary_document"]
@@ -228,7 +235,15 @@ def identify_command(args) -> int:
     settings = _settings(args)
     recording, ppr = read_for_command(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
-    processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
+    processed = process_pulses(
+        recording,
+        ppr,
+        repair=args.repair,
+        min_pulses=3,
+        encoder=args.encoder,
+        first_line=args.first_line,
+        protect_orders=gear_protected_orders(scenario, ppr),
+    )
     say_report(processed, args.quiet or args.json)
     for note in notes:
         print(f"planetias: note: {recording.source}: {note}", file=sys.stderr)
@@ -236,7 +251,8 @@ def identify_command(args) -> int:
     if first is None:
         first = int(recording.metadata.get("first_pulse_line", 1))
     speed = np.asarray(processed.ias.speed)
-    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source)
+    noise = noise_report(processed, gear_protected_orders(scenario, ppr), quiet=True, full=True)
+    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source, noise)
     with step("building the model", quiet=args.quiet):
         try:
             identifier = Identifier(scenario.parameters, scenario.simulation, ppr, settings)

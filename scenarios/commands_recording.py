@@ -189,6 +189,12 @@ def add_pulse_options(parser) -> None:
         help="estimate the encoder's line-spacing error over whole revolutions and remove it "
         "(needs 3 revolutions; keeps the gear orders)",
     )
+    parser.add_argument(
+        "--encoder",
+        metavar="FILE.json",
+        help="take the line errors of this calibration (planetias encoder-calibrate) out of "
+        "the edge times before the IAS (its ppr must be the recording's)",
+    )
 
 
 # -- shared pipeline ------------------------------------------------------------------------------
@@ -210,6 +216,10 @@ class ProcessedPulses:
         The removed line-spacing error.
     warnings : tuple of str
         Defects left in the data, one line each.
+    encoder : EncoderCorrection or None
+        The ``--encoder`` calibration applied (:mod:`.encoder_correction`).
+    corrected_times : ndarray or None
+        The edge times [s] after that correction.
     """
 
     recording: Any
@@ -218,6 +228,8 @@ class ProcessedPulses:
     ias: Any
     line_error: Any
     warnings: tuple[str, ...]
+    encoder: Any = None
+    corrected_times: Any = None
 
     def uncorrected_speed(self):
         """The IAS [rad/s] without the line-spacing correction (None when none was made)."""
@@ -259,6 +271,8 @@ def process_pulses(
     protect_orders=(),
     min_pulses: int = 3,
     min_pulses_reason: str = "",
+    encoder: str | None = None,
+    first_line: int | None = None,
 ) -> ProcessedPulses:
     """Check, optionally repair and correct, and turn a recording into IAS.
 
@@ -277,6 +291,10 @@ def process_pulses(
         Orders the correction keeps [cycles/rev].
     min_pulses : int
         Fewest pulses accepted; ``min_pulses_reason`` says why in the message.
+    encoder : str, optional
+        A calibration file (``encoder-calibrate``) whose line errors are taken out of the
+        edge times before the IAS (:func:`.encoder_correction.apply_encoder_calibration`);
+        ``first_line`` is the line of the first pulse (default: the recording's).
 
     Raises
     ------
@@ -328,6 +346,23 @@ def process_pulses(
     if defects and not repair:
         warnings.append(f"{defects} left as they are (the IAS spikes there): --repair fixes them")
     train = report.times if repair else values
+    correction = corrected = None
+    if encoder is not None:
+        if remove_line_error:
+            raise ValueError("give --encoder or --remove-line-error, not both")
+        from .encoder_correction import apply_encoder_calibration
+
+        corrected, correction, notes = apply_encoder_calibration(
+            encoder,
+            train,
+            clock,
+            ppr,
+            recording,
+            first_line=first_line,
+            gear_orders=protect_orders,
+        )
+        warnings.extend(notes)
+        train, clock = corrected, None
     line_error = None
     if remove_line_error:
         try:
@@ -339,7 +374,9 @@ def process_pulses(
         ias = remove_line_spacing_error(train, ppr, clock_hz=clock, estimate=line_error)
     else:
         ias = ias_from_pulse_times(train, ppr, clock_hz=clock)
-    return ProcessedPulses(recording, ppr, report, ias, line_error, tuple(warnings))
+    return ProcessedPulses(
+        recording, ppr, report, ias, line_error, tuple(warnings), correction, corrected
+    )
 
 
 #: Most pulse intervals a record may span per pulse it holds (a time of 1e300 s in a
@@ -468,6 +505,13 @@ def say_report(processed: ProcessedPulses, quiet: bool) -> None:
     """The quality report on stderr (unless quiet) and every warning (always)."""
     if not quiet:
         print(report_summary(processed.report), file=sys.stderr)
+        if processed.encoder is not None:
+            c = processed.encoder.calibration
+            print(
+                f"  line errors of {processed.encoder.path} taken out ({c.method}, "
+                f"{c.pattern_rms * 1e6:.3g} urad rms, first line {processed.encoder.first_line})",
+                file=sys.stderr,
+            )
         if processed.line_error is not None:
             e = processed.line_error
             print(
@@ -773,13 +817,16 @@ def scenario_orders(scenario):
     return characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
 
 
-def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dict | None:
+def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool, full: bool = False):
     """The IAS noise by kind (white, fixed in angle, drift) of a processed recording, said on
-    stderr unless quiet; None for fewer than two revolutions."""
+    stderr unless quiet: as a dict (the ``NoiseByKind`` itself with ``full``); None for fewer
+    than two revolutions."""
     from planetias.diagnostics import noise_by_kind
 
     values, clock = processed.recording.counter_values
     train = processed.report.times if processed.report.repaired else values
+    if processed.corrected_times is not None:
+        train, clock = processed.corrected_times, None
     if len(train) < 2 * processed.ppr + 1:
         return None
     noise = noise_by_kind(train, processed.ppr, clock_hz=clock, protect_orders=protect_orders)
@@ -793,7 +840,7 @@ def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dic
             f"drift {noise.drift_percent:+.3g} %",
             file=sys.stderr,
         )
-    return noise.to_dict()
+    return noise if full else noise.to_dict()
 
 
 def ias_bytes(processed: ProcessedPulses, fmt: str, report: dict) -> bytes:
@@ -843,9 +890,11 @@ def ias_command(args) -> int:
             protect_orders=protect,
             min_pulses=need,
             min_pulses_reason=why,
+            encoder=args.encoder,
         )
     say_report(processed, args.quiet)
     report = processed.report_dict()
+    report["encoder"] = None if processed.encoder is None else processed.encoder.to_dict()
     report["noise_by_kind"] = noise_report(processed, protect, args.quiet)
     atomic_write_bytes(out, ias_bytes(processed, fmt, report))
     if args.json:

@@ -190,7 +190,9 @@ def simulated_recording(
         Seed of the line offsets alone (the encoder's own pattern, the same whatever
         ``seed``); default None: from ``seed``.
     line_offsets : array_like, shape (ppr,), optional
-        The line offsets [rad] themselves (a calibration file), instead of drawn ones.
+        The line offsets [rad] themselves (a calibration file), instead of drawn ones; offset
+        ``k`` belongs to line ``k``, the first pulse being line
+        ``metadata['first_pulse_line']`` (default 0).
     source : str, optional
         :attr:`Recording.source`.
     metadata : dict, optional
@@ -227,6 +229,7 @@ def simulated_recording(
         seed=seed,
         line_pattern_seed=line_pattern_seed,
         line_offsets=line_offsets,
+        first_line=int((metadata or {}).get("first_pulse_line", 0)),
     )
     meta = dict(metadata or {})
     if counter_clock_Hz is None:

@@ -199,7 +199,7 @@ def test_the_line_pattern_belongs_to_the_encoder_not_to_the_seed(tmp_path, fake_
 
 
 def test_the_line_pattern_from_a_file(tmp_path, fake_simulation):
-    offsets = 20e-6 * np.sin(2 * np.pi * 3 * np.arange(PPR) / PPR)
+    offsets = 20e-6 * np.sin(2 * np.pi * 300 * np.arange(PPR) / PPR)  # 2 lines: 1.5 rad
     (tmp_path / "lines.json").write_text(json.dumps({"line_errors_rad": offsets.tolist()}))
     scenario = tmp_path / "s.yaml"
     from planetias.scenarios.loader import load_scenario

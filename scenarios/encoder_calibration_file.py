@@ -1,0 +1,144 @@
+"""The encoder calibration file ``planetias encoder-calibrate`` writes and ``--encoder`` reads.
+
+JSON, versioned::
+
+    {
+      "format": "planetias encoder calibration",
+      "version": 1,
+      "ppr": 2500,
+      "line_errors_rad": [...],          # ppr angular errors, line 0 the index line, mean 0
+      "line_errors_std_rad": [...],      # their standard deviations
+      "method": "no-load" | "loads" | "equal loads",
+      "separated": true,                 # false: the gear orders were left uncorrected
+      "gear_orders": [4, 8, ...],
+      "separation_gain": 1.0,            # null when not separated
+      "residual_ratio": null,            # scatter of the recordings about the fit / noise
+      "recordings": [{"file": ..., "load_torque_Nm": ..., ...}],
+      ...
+    }
+
+``line_errors_rad`` is also what ``encoder.line_error_file`` reads, so a calibrated pattern
+can be laid on simulated recordings. Every check on reading raises a one-line ``ValueError``
+naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from planetias.diagnostics.line_calibration import LineCalibration
+
+__all__ = ["FORMAT", "VERSION", "calibration_document", "read_encoder_calibration"]
+
+FORMAT = "planetias encoder calibration"
+VERSION = 1
+METHODS = ("no-load", "loads", "equal loads")
+
+
+def calibration_document(calibration: LineCalibration, **context) -> dict:
+    """The file's JSON data for a calibration, with ``context`` (recordings, scenario, ...)."""
+    from planetias import __version__
+
+    gain = calibration.separation_gain
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "ppr": calibration.ppr,
+        "method": calibration.method,
+        "separated": calibration.separated,
+        "pattern_rms_rad": calibration.pattern_rms,
+        "noise_rms_rad": calibration.noise_rms,
+        "separation_gain": gain if math.isfinite(gain) else None,
+        "residual_ratio": calibration.residual_ratio,
+        "gear_orders": [int(k) for k in calibration.gear_orders],
+        **context,
+        "planetias_version": __version__,
+        "line_errors_rad": calibration.line_errors.tolist(),
+        "line_errors_std_rad": calibration.line_errors_std.tolist(),
+    }
+
+
+def _array(doc: dict, field: str, ppr: int, where: str, *, nonnegative: bool = False):
+    values = doc.get(field)
+    if not isinstance(values, list) or len(values) != ppr:
+        size = len(values) if isinstance(values, list) else type(values).__name__
+        raise ValueError(
+            f"{where}: field {field!r} must be a list of ppr={ppr} numbers, got {size}"
+        )
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        k = next(
+            i
+            for i, v in enumerate(values)
+            if isinstance(v, bool) or not isinstance(v, (int, float))
+        )
+        raise ValueError(f"{where}: field {field!r}[{k}]={values[k]!r} is not a number")
+    array = np.asarray(values, dtype=np.float64)
+    bad = ~np.isfinite(array) | ((array < 0) if nonnegative else False)
+    if bad.any():
+        k = int(np.argmax(bad))
+        need = "finite and >= 0" if nonnegative else "finite"
+        raise ValueError(f"{where}: field {field!r}[{k}]={values[k]!r} must be {need}")
+    return array
+
+
+def read_encoder_calibration(path: str) -> LineCalibration:
+    """Read and check a calibration file (module docstring).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file and the field: unreadable, not JSON, another format or
+        version, a wrong count or a non-finite value.
+    """
+    where = f"--encoder {path}"
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{where}: cannot be read ({error.__class__.__name__}: {error})") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{where}: not JSON (line {error.lineno}: {error.msg})") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
+        raise ValueError(f"{where}: field 'format' must be {FORMAT!r}, got {got!r}")
+    if doc.get("version") != VERSION:
+        raise ValueError(
+            f"{where}: field 'version' is {doc.get('version')!r}; this planetias reads {VERSION}"
+        )
+    ppr = doc.get("ppr")
+    if isinstance(ppr, bool) or not isinstance(ppr, int) or ppr < 4:
+        raise ValueError(f"{where}: field 'ppr'={ppr!r} must be an integer >= 4")
+    errors = _array(doc, "line_errors_rad", ppr, where)
+    std = _array(doc, "line_errors_std_rad", ppr, where, nonnegative=True)
+    method = doc.get("method")
+    if method not in METHODS:
+        raise ValueError(f"{where}: field 'method'={method!r} is not one of {list(METHODS)}")
+    separated = doc.get("separated")
+    if not isinstance(separated, bool):
+        raise ValueError(f"{where}: field 'separated'={separated!r} must be true or false")
+    orders = doc.get("gear_orders", [])
+    if not isinstance(orders, list) or not all(
+        isinstance(k, int) and not isinstance(k, bool) for k in orders
+    ):
+        raise ValueError(f"{where}: field 'gear_orders' must be a list of integer orders")
+    gain, ratio = doc.get("separation_gain"), doc.get("residual_ratio")
+    for name, value in (("separation_gain", gain), ("residual_ratio", ratio)):
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0
+        ):
+            raise ValueError(f"{where}: field {name!r}={value!r} must be a number >= 0 or null")
+    return LineCalibration(
+        line_errors=errors,
+        line_errors_std=std,
+        ppr=ppr,
+        method=method,
+        separated=separated,
+        gear_orders=np.asarray(orders, dtype=np.intp),
+        separation_gain=math.inf if gain is None else float(gain),
+        residual_ratio=None if ratio is None else float(ratio),
+    )
