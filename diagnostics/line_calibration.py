@@ -312,7 +312,8 @@ def corrected_edge_times(
     """Edge times as an encoder with ideal lines would have given them [s].
 
     Line ``l`` at ``2 pi l / ppr + e_l`` is crossed ``e_l / speed`` late; the local speed is
-    that of the two intervals around the edge, ``(2 pi / ppr) / mean(dt)``.
+    that of the two intervals around the edge, ``(2 pi / ppr) / mean(dt)``, of the corrected
+    edges (two passes).
 
     Parameters
     ----------
@@ -339,10 +340,17 @@ def corrected_edge_times(
     if not np.isfinite(errors).all():
         k = int(np.argmin(np.isfinite(errors)))
         raise ValueError(f"line_errors[{k}]={float(errors[k])!r} is not finite")
-    t, dt = pulse_intervals(times, clock_hz=clock_hz)
-    local = np.concatenate([dt[:1], 0.5 * (dt[1:] + dt[:-1]), dt[-1:]])
-    lines = (int(first_line) + np.arange(t.size)) % ppr
-    return t - errors[lines] * local / (2 * math.pi / ppr)
+    t, _ = pulse_intervals(times, clock_hz=clock_hz)
+    shift = errors[(int(first_line) + np.arange(t.size)) % ppr] / (2 * math.pi / ppr)
+    corrected = t
+    # the local interval of the recorded edges carries the line errors themselves (0.6 % for
+    # 20 urad at 2500 lines, 3 times a 10-revolution calibration's noise): take it from the
+    # corrected edges, once more
+    for _ in range(2):
+        dt = np.diff(corrected)
+        local = np.concatenate([dt[:1], 0.5 * (dt[1:] + dt[:-1]), dt[-1:]])
+        corrected = t - shift * local
+    return corrected
 
 
 def align_line_errors(

@@ -113,7 +113,7 @@ def test_correction_and_alignment():
     ideal = edge_times(np.zeros(PPR), load=1.0, first_line=613, seed=9)
     # the correction takes the edges to ideal lines up to the calibration's noise
     residual = np.sqrt(np.mean((fixed - ideal) ** 2)) * SPEED
-    assert residual < 1.5 * angle_noise()
+    assert residual < 1.2 * angle_noise()  # measured 1.03
     assert np.sqrt(np.mean((later - ideal) ** 2)) * SPEED > 10e-6
 
 
