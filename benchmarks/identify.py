@@ -39,7 +39,7 @@ import time
 
 from planetias.estimation import Identifier, MeasuredIAS, ideal_pulse_times
 from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
-from planetias.scenarios.commands_recording import recorder_pulse_times
+from planetias.model.encoder_edges import ideal_edge_times
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recording_io import simulated_recording
 
@@ -68,7 +68,7 @@ def recording(identifier, name: str, seed: int, exact: bool = True) -> tuple:
     if exact:
         times = ideal_pulse_times(identifier.integrators, truth, intervals, first_line=2)
     else:  # as planetias record does
-        times = recorder_pulse_times(scenario)
+        times = ideal_edge_times(PlanetaryModel(scenario.parameters), scenario.simulation, PPR)
     e = scenario.encoder
     rec = simulated_recording(
         times,

@@ -1,7 +1,7 @@
 """Identification on held-out recordings: values, noise and scenarios nobody tuned to (issue 9).
 
 Every recording is made the way ``planetias record`` makes it
-(:func:`planetias.scenarios.commands_recording.recorder_pulse_times`: the scenario simulated
+(:func:`planetias.model.encoder_edges.ideal_edge_times`: the scenario simulated
 at 16 samples a line, crossings on a Hermite interpolant), not by the fit's own encoder
 model, and identified with ``paper/healthy``'s parameters (periodic mode, default settings).
 
@@ -34,7 +34,8 @@ import numpy as np
 
 from planetias.diagnostics import add_encoder_artefacts
 from planetias.estimation import INCONCLUSIVE, Identifier, MeasuredIAS, RecordingMismatchError
-from planetias.scenarios.commands_recording import recorder_pulse_times
+from planetias.model.dynamics import PlanetaryModel
+from planetias.model.encoder_edges import ideal_edge_times
 from planetias.scenarios.loader import load_scenario
 
 PPR = 2500
@@ -55,7 +56,7 @@ def make(name, overrides, revolutions, noise, jitter, seed):
     scenario = load_scenario(
         f"paper/{name}", overrides=[f"simulation.carrier_revolutions={revolutions}", *overrides]
     )
-    times = recorder_pulse_times(scenario)
+    times = ideal_edge_times(PlanetaryModel(scenario.parameters), scenario.simulation, PPR)
     if noise or jitter:
         times = add_encoder_artefacts(
             times, PPR, ias_noise_rad_per_s=noise, timing_jitter_s=jitter, seed=seed

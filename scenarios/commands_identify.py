@@ -34,8 +34,8 @@ from .command_support import (
     jsonable,
     load_from_args,
 )
-from .commands_recording import add_pulse_options, say_report
-from .pulse_pipeline import process_pulses, read_with_ppr
+from .commands_recording import add_pulse_options, noise_report, say_report
+from .pulse_pipeline import gear_protected_orders, process_pulses, read_with_ppr
 from .recording_checks import check_metadata
 
 __all__ = ["register", "summary_document"]
@@ -231,7 +231,15 @@ def identify_command(args) -> int:
     settings = _settings(args)
     recording, ppr = read_with_ppr(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
     notes = check_metadata(recording, scenario)
-    processed = process_pulses(recording, ppr, repair=args.repair, min_pulses=3)
+    processed = process_pulses(
+        recording,
+        ppr,
+        repair=args.repair,
+        min_pulses=3,
+        encoder=args.encoder,
+        first_line=args.first_line,
+        protect_orders=gear_protected_orders(scenario, ppr),
+    )
     say_report(processed, args.quiet or args.json)
     for note in notes:
         print(f"planetias: note: {recording.source}: {note}", file=sys.stderr)
@@ -239,7 +247,8 @@ def identify_command(args) -> int:
     if first is None:
         first = int(recording.metadata.get("first_pulse_line", 1))
     speed = np.asarray(processed.ias.speed)
-    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source)
+    noise = noise_report(processed, gear_protected_orders(scenario, ppr), quiet=True, full=True)
+    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source, noise)
     with step("building the model", quiet=args.quiet):
         try:
             identifier = Identifier(scenario.parameters, scenario.simulation, ppr, settings)

@@ -167,12 +167,25 @@ def add_pulse_options(parser) -> None:
         help="estimate the encoder's line-spacing error over whole revolutions and remove it "
         "(needs 3 revolutions; keeps the gear orders)",
     )
+    parser.add_argument(
+        "--encoder",
+        metavar="FILE.json",
+        help="take the line errors of this calibration (planetias encoder-calibrate) out of "
+        "the edge times before the IAS (its ppr must be the recording's)",
+    )
 
 
 def say_report(processed: ProcessedPulses, quiet: bool) -> None:
     """The quality report on stderr (unless quiet) and every warning (always)."""
     if not quiet:
         print(report_summary(processed.report), file=sys.stderr)
+        if processed.encoder is not None:
+            c = processed.encoder.calibration
+            print(
+                f"  line errors of {processed.encoder.path} taken out ({c.method}, "
+                f"{c.pattern_rms * 1e6:.3g} urad rms, first line {processed.encoder.first_line})",
+                file=sys.stderr,
+            )
         if processed.line_error is not None:
             e = processed.line_error
             print(
@@ -268,9 +281,10 @@ def _protect_orders(args, ppr: int) -> tuple[list[float], Any]:
     return [], None
 
 
-def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dict | None:
+def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool, full: bool = False):
     """The IAS noise by kind of a processed recording (:func:`~.pulse_pipeline.noise_of`),
-    said on stderr unless quiet; None for fewer than two revolutions."""
+    said on stderr unless quiet: as a dict (the ``NoiseByKind`` itself with ``full``); None
+    for fewer than two revolutions."""
     noise = noise_of(processed, protect_orders)
     if noise is None:
         return None
@@ -284,7 +298,7 @@ def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool) -> dic
             f"drift {noise.drift_percent:+.3g} %",
             file=sys.stderr,
         )
-    return noise.to_dict()
+    return noise if full else noise.to_dict()
 
 
 def ias_bytes(processed: ProcessedPulses, fmt: str, report: dict) -> bytes:
@@ -334,9 +348,11 @@ def ias_command(args) -> int:
             protect_orders=protect,
             min_pulses=need,
             min_pulses_reason=why,
+            encoder=args.encoder,
         )
     say_report(processed, args.quiet)
     report = processed.report_dict()
+    report["encoder"] = None if processed.encoder is None else processed.encoder.to_dict()
     report["noise_by_kind"] = noise_report(processed, protect, args.quiet)
     atomic_write_bytes(out, ias_bytes(processed, fmt, report))
     if args.json:

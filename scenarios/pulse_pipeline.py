@@ -49,6 +49,10 @@ class ProcessedPulses:
         The removed line-spacing error.
     warnings : tuple of str
         Defects left in the data, one line each.
+    encoder : EncoderCorrection or None
+        The ``--encoder`` calibration applied (:mod:`.encoder_correction`).
+    corrected_times : ndarray or None
+        The edge times [s] after that correction.
     """
 
     recording: Any
@@ -57,6 +61,8 @@ class ProcessedPulses:
     ias: Any
     line_error: Any
     warnings: tuple[str, ...]
+    encoder: Any = None
+    corrected_times: Any = None
 
     def uncorrected_speed(self):
         """The IAS [rad/s] without the line-spacing correction (None when none was made)."""
@@ -98,6 +104,8 @@ def process_pulses(
     protect_orders=(),
     min_pulses: int = 3,
     min_pulses_reason: str = "",
+    encoder: str | None = None,
+    first_line: int | None = None,
 ) -> ProcessedPulses:
     """Check, optionally repair and correct, and turn a recording into IAS.
 
@@ -116,6 +124,10 @@ def process_pulses(
         Orders the correction keeps [cycles/rev].
     min_pulses : int
         Fewest pulses accepted; ``min_pulses_reason`` says why in the message.
+    encoder : str, optional
+        A calibration file (``encoder-calibrate``) whose line errors are taken out of the
+        edge times before the IAS (:func:`.encoder_correction.apply_encoder_calibration`);
+        ``first_line`` is the line of the first pulse (default: the recording's).
 
     Raises
     ------
@@ -167,6 +179,23 @@ def process_pulses(
     if defects and not repair:
         warnings.append(f"{defects} left as they are (the IAS spikes there): --repair fixes them")
     train = report.times if repair else values
+    correction = corrected = None
+    if encoder is not None:
+        if remove_line_error:
+            raise ValueError("give --encoder or --remove-line-error, not both")
+        from .encoder_correction import apply_encoder_calibration
+
+        corrected, correction, notes = apply_encoder_calibration(
+            encoder,
+            train,
+            clock,
+            ppr,
+            recording,
+            first_line=first_line,
+            gear_orders=protect_orders,
+        )
+        warnings.extend(notes)
+        train, clock = corrected, None
     line_error = None
     if remove_line_error:
         try:
@@ -178,7 +207,9 @@ def process_pulses(
         ias = remove_line_spacing_error(train, ppr, clock_hz=clock, estimate=line_error)
     else:
         ias = ias_from_pulse_times(train, ppr, clock_hz=clock)
-    return ProcessedPulses(recording, ppr, report, ias, line_error, tuple(warnings))
+    return ProcessedPulses(
+        recording, ppr, report, ias, line_error, tuple(warnings), correction, corrected
+    )
 
 
 #: Most pulse intervals a record may span per pulse it holds (a time of 1e300 s in a
@@ -367,6 +398,8 @@ def noise_of(processed: ProcessedPulses, protect_orders=()):
 
     values, clock = processed.recording.counter_values
     train = processed.report.times if processed.report.repaired else values
+    if processed.corrected_times is not None:
+        train, clock = processed.corrected_times, None
     if len(train) < 2 * processed.ppr + 1:
         return None
     return noise_by_kind(train, processed.ppr, clock_hz=clock, protect_orders=protect_orders)

@@ -25,8 +25,9 @@ from planetias.estimation import (
     MeasuredIAS,
     RecordingMismatchError,
 )
+from planetias.model.dynamics import PlanetaryModel
+from planetias.model.encoder_edges import ideal_edge_times
 from planetias.scenarios import cli
-from planetias.scenarios.commands_recording import recorder_pulse_times
 from planetias.scenarios.loader import load_scenario
 
 PPR = 2500
@@ -38,7 +39,7 @@ def recorded(name, overrides=(), noise=0.0, jitter=0.0, seed=11):
     scenario = load_scenario(
         f"paper/{name}", overrides=[f"simulation.carrier_revolutions={REVOLUTIONS}", *overrides]
     )
-    times = recorder_pulse_times(scenario)
+    times = ideal_edge_times(PlanetaryModel(scenario.parameters), scenario.simulation, PPR)
     if noise or jitter:
         times = add_encoder_artefacts(
             times, PPR, ias_noise_rad_per_s=noise, timing_jitter_s=jitter, seed=seed

@@ -465,6 +465,7 @@ def test_a_recording_with_an_absurd_time_is_refused(command, last, tmp_path, cap
 
 
 def test_the_memory_estimate_counts_the_samples_record_simulates():
-    from planetias.scenarios import commands_recording, feasibility
+    from planetias.model import encoder_edges
+    from planetias.scenarios import feasibility
 
-    assert feasibility.RECORD_OVERSAMPLE == commands_recording._OVERSAMPLE
+    assert feasibility.RECORD_OVERSAMPLE == encoder_edges.RECORD_OVERSAMPLE

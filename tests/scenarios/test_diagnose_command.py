@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from planetias.diagnostics import analysis_length
 from planetias.model.orders import characteristic_orders
 from planetias.scenarios.cli import main
-from planetias.scenarios.commands_diagnose import analysis_length
-from planetias.scenarios.commands_recording import minimum_pulses
+from planetias.scenarios.pulse_pipeline import minimum_pulses
 from planetias.scenarios.recording_io import Recording, read_recording, write_recording
 
 PAPER = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")
