@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from .compiled_cache import compiled_integrator
 from .dynamics import PlanetaryModel
 from .parameters import SimulationSettings
 
@@ -287,7 +288,7 @@ class Simulator:
             start = time.perf_counter()
             dae = self._dae(variational, shifted)
             opts = _integrator_options(self.settings, jit=jit)
-            self._cache[cache_key] = ca.integrator(
+            self._cache[cache_key] = compiled_integrator(
                 key, self.settings.integrator, dae, 0.0, grid, opts
             )
             self.build_seconds += time.perf_counter() - start

@@ -1,0 +1,203 @@
+"""Compiled integrators kept on disk, so that a model is compiled by gcc once per machine.
+
+CasADi's JIT (``jit=True``) writes the C code of an integrator's right-hand side and its
+Jacobians, compiles it with gcc (0.6-1.3 s for the paper's 12-state model) and loads the
+library, in every process that builds the integrator. Here the compiled integrator is
+serialized with its binary embedded (CasADi's ``jit_serialize='embed'``) into a file named by
+a hash of everything that determines the binary:
+
+* the model's symbolic expression (the C code CasADi generates for the DAE's right-hand side,
+  so another gear set, fault model or scaling is another entry; the ``Function``'s serialized
+  form would do but is not deterministic: the same expression serialized after an
+  integrator was built from it came out 30 % longer, measured),
+* the integrator's plugin, output grid and options (tolerances, compiler flags),
+* the CasADi version and the compiler (the first line of ``gcc --version``).
+
+A later build of the same integrator, in this process or another, deserializes it in a few
+milliseconds instead of compiling. Each entry starts with a line holding the SHA-256 of its
+payload; an entry whose payload does not match (a truncated copy, a disk error, an edit) is
+rebuilt and written again. Writers never lock: each writes a temporary file in the cache
+folder and moves it over the entry with :func:`os.replace` (atomic within one file system),
+so concurrent writers of the same entry leave one complete copy, and a reader sees either no
+entry or a whole one.
+
+The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``, else
+``~/.cache/planetias``; entries live in its ``compiled/`` subfolder and may be deleted at any
+time. Every hit, miss and fallback is logged on the logger ``planetias.model.compiled_cache``
+(INFO for hits and misses, WARNING when the cache cannot be used and the integrator is
+compiled for this process only).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import json
+import logging
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["CACHE_ENV", "cache_folder", "compiled_integrator", "entry_path"]
+
+#: Environment variable that names the cache folder (tests point it at a temporary folder).
+CACHE_ENV = "PLANETIAS_CACHE_DIR"
+
+_FORMAT = "planetias-compiled-integrator 1"
+_TEMP_PREFIX = ".tmp-"
+
+logger = logging.getLogger("planetias.model.compiled_cache")
+
+
+def cache_folder() -> Path:
+    """The folder of compiled entries: ``$PLANETIAS_CACHE_DIR/compiled`` or the user's cache."""
+    root = os.environ.get(CACHE_ENV)
+    if not root:
+        xdg = os.environ.get("XDG_CACHE_HOME")
+        root = str(Path(xdg) / "planetias") if xdg else str(Path.home() / ".cache" / "planetias")
+    return Path(root) / "compiled"
+
+
+@functools.cache
+def _compiler_identity(compiler: str) -> str:
+    """First line of ``COMPILER --version``, or ``missing`` (the build then fails anyway)."""
+    path = shutil.which(compiler)
+    if path is None:
+        return f"{compiler}: missing"
+    try:
+        out = subprocess.run(
+            [path, "--version"], capture_output=True, text=True, timeout=10, check=False
+        )
+    except (OSError, subprocess.SubprocessError):
+        return f"{path}: unknown version"
+    first = (out.stdout or out.stderr).strip().splitlines()
+    return f"{path}: {first[0] if first else 'unknown version'}"
+
+
+def _key(name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict) -> str:
+    rhs = ca.Function("dae", [dae["t"], dae["x"], dae["p"]], [dae["ode"]], ["t", "x", "p"], ["ode"])
+    compiler = str(options.get("jit_options", {}).get("compiler", "gcc"))
+    digest = hashlib.sha256()
+    for part in (
+        _FORMAT,
+        ca.CasadiMeta.version(),
+        _compiler_identity(compiler),
+        name,
+        plugin,
+        repr(float(t0)),
+        json.dumps(options, sort_keys=True, default=repr),
+    ):
+        digest.update(part.encode() + b"\0")
+    digest.update(np.ascontiguousarray(grid, dtype=float).tobytes())
+    generator = ca.CodeGenerator("dae")
+    generator.add(rhs)
+    digest.update(generator.dump().encode())  # C code: serialize() is not deterministic
+    return digest.hexdigest()
+
+
+def entry_path(name: str, key: str) -> Path:
+    """The file of one entry [path]: the integrator's name and 32 hex digits of its key."""
+    return cache_folder() / f"{name}-{key[:32]}.casadi"
+
+
+def _read(path: Path):
+    """The entry's Function, or None when it is missing or corrupt (logged)."""
+    try:
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        logger.warning("fallback: cannot read %s (%s); compiling", path, error)
+        return None
+    header, _, payload = blob.partition(b"\n")
+    expected = f"{_FORMAT} sha256={hashlib.sha256(payload).hexdigest()}".encode()
+    if header != expected:
+        logger.warning("corrupt entry %s (checksum does not match): rebuilding it", path)
+        return None
+    try:
+        return ca.Function.deserialize(payload.decode())
+    except (RuntimeError, UnicodeDecodeError) as error:
+        logger.warning("unreadable entry %s (%s): rebuilding it", path, error)
+        return None
+
+
+def _write(path: Path, function) -> None:
+    payload = function.serialize().encode()
+    header = f"{_FORMAT} sha256={hashlib.sha256(payload).hexdigest()}\n".encode()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=_TEMP_PREFIX, dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(header + payload)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def compiled_integrator(
+    name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict
+):
+    """``casadi.integrator(name, plugin, dae, t0, grid, options)``, compiled once per machine.
+
+    Parameters
+    ----------
+    name : str
+        The integrator's name (also the entry's file name prefix).
+    plugin : {'cvodes', 'idas'}
+        SUNDIALS integrator.
+    dae : dict
+        ``{'t', 'x', 'p', 'ode'}`` of ``casadi.SX`` expressions.
+    t0 : float
+        Start of the integration [independent variable's unit, here rad of carrier].
+    grid : ndarray
+        Output grid [same unit].
+    options : dict
+        Integrator options. Without ``jit`` the integrator is built directly (nothing to
+        compile, nothing cached).
+
+    Returns
+    -------
+    casadi.Function
+        The integrator, loaded from the cache when an entry of the same key exists.
+
+    Raises
+    ------
+    RuntimeError
+        The build itself failed (no working compiler): the caller decides whether to
+        interpret instead.
+    """
+    if not options.get("jit"):
+        return ca.integrator(name, plugin, dae, t0, grid, options)
+    key = _key(name, plugin, dae, t0, grid, options)
+    path = entry_path(name, key)
+    start = time.perf_counter()
+    function = _read(path)
+    if function is not None:
+        logger.info("hit %s (%.3f s to load)", path.name, time.perf_counter() - start)
+        return function
+    function = ca.integrator(name, plugin, dae, t0, grid, {**options, "jit_serialize": "embed"})
+    compiled = time.perf_counter() - start
+    try:
+        _write(path, function)
+    except OSError as error:
+        logger.warning(
+            "fallback: compiled %s in %.2f s but cannot store it in %s (%s)",
+            name,
+            compiled,
+            path.parent,
+            error,
+        )
+        return function
+    logger.info("miss %s: compiled in %.2f s and stored", path.name, compiled)
+    return function

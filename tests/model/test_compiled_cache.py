@@ -1,0 +1,141 @@
+"""The compiled-integrator cache: hits across processes, concurrent writers, corrupt entries."""
+
+import logging
+import os
+import subprocess
+import sys
+import textwrap
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from planetias.model import compiled_cache
+from planetias.model.compiled_cache import CACHE_ENV, compiled_integrator
+
+LOGGER = "planetias.model.compiled_cache"
+JIT = {
+    "reltol": 1e-10,
+    "abstol": 1e-10,
+    "jit": True,
+    "compiler": "shell",
+    "jit_options": {"flags": ["-O1"], "verbose": False},
+}
+GRID = np.linspace(0.0, 2.0, 9)
+
+
+def _oscillator(stiffness: float = 4.0) -> dict:
+    x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
+    ode = ca.vertcat(x[1], -stiffness * x[0] - p * x[1] + ca.cos(t))
+    return {"t": t, "x": x, "p": p, "ode": ode}
+
+
+def _interpreted(dae):
+    options = {k: v for k, v in JIT.items() if k in ("reltol", "abstol")}
+    f = ca.integrator("reference", "cvodes", dae, 0.0, GRID, options)
+    return f(x0=[1.0, 0.0], p=0.3)["xf"].full()
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    return tmp_path / "cache" / "compiled"
+
+
+def _build(caplog, dae, name="osc"):
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger=LOGGER):
+        f = compiled_integrator(name, "cvodes", dae, 0.0, GRID, JIT)
+    messages = [r.getMessage() for r in caplog.records if r.name == LOGGER]
+    return f(x0=[1.0, 0.0], p=0.3)["xf"].full(), messages
+
+
+def test_second_build_is_a_hit_and_agrees_with_the_interpreter(cache, caplog):
+    first, log1 = _build(caplog, _oscillator())
+    second, log2 = _build(caplog, _oscillator())
+    assert log1[0].startswith("miss") and log2[0].startswith("hit")
+    assert len(list(cache.glob("osc-*.casadi"))) == 1
+    np.testing.assert_allclose(second, _interpreted(_oscillator()), rtol=1e-7, atol=1e-9)
+    np.testing.assert_array_equal(first, second)
+
+
+def test_another_expression_is_another_entry(cache, caplog):
+    _build(caplog, _oscillator(4.0))
+    other, log = _build(caplog, _oscillator(9.0))
+    assert log[0].startswith("miss")
+    assert len(list(cache.glob("osc-*.casadi"))) == 2
+    np.testing.assert_allclose(other, _interpreted(_oscillator(9.0)), rtol=1e-7, atol=1e-9)
+
+
+def test_a_corrupt_entry_is_rebuilt(cache, caplog):
+    _build(caplog, _oscillator())
+    (entry,) = cache.glob("osc-*.casadi")
+    blob = bytearray(entry.read_bytes())
+    blob[len(blob) // 2] ^= 0x55  # one flipped byte in the embedded binary
+    entry.write_bytes(bytes(blob))
+    rebuilt, log = _build(caplog, _oscillator())
+    assert any("corrupt" in m for m in log) and log[-1].startswith("miss")
+    np.testing.assert_allclose(rebuilt, _interpreted(_oscillator()), rtol=1e-7, atol=1e-9)
+    assert _build(caplog, _oscillator())[1][0].startswith("hit")  # and written again whole
+
+
+def test_unusable_cache_folder_falls_back_to_compiling(tmp_path, monkeypatch, caplog):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv(CACHE_ENV, str(blocker))
+    result, log = _build(caplog, _oscillator())
+    assert any(m.startswith("fallback") for m in log)
+    np.testing.assert_allclose(result, _interpreted(_oscillator()), rtol=1e-7, atol=1e-9)
+
+
+_CHILD = textwrap.dedent(
+    """
+    import logging, sys
+    import casadi as ca, numpy as np
+    logging.basicConfig(level=logging.INFO, stream=sys.stdout, format="%(message)s")
+    from planetias.model.compiled_cache import compiled_integrator
+    x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
+    dae = {"t": t, "x": x, "p": p, "ode": ca.vertcat(x[1], -4.0 * x[0] - p * x[1] + ca.cos(t))}
+    f = compiled_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT)
+    print(repr(f(x0=[1.0, 0.0], p=0.3)["xf"].full()[0, -1]))
+    """
+)
+
+
+def _child(cache_root):
+    code = f"JIT = {JIT!r}\n" + _CHILD
+    env = {**os.environ, CACHE_ENV: str(cache_root)}
+    return subprocess.Popen(
+        [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True
+    )
+
+
+def test_fresh_process_hits_and_concurrent_writers_leave_one_whole_entry(tmp_path):
+    root = tmp_path / "cache"
+    writers = [_child(root) for _ in range(3)]  # all start before any entry exists
+    outputs = [w.communicate(timeout=120)[0].splitlines() for w in writers]
+    assert all(w.returncode == 0 for w in writers)
+    assert {out[-1] for out in outputs} == {outputs[0][-1]}
+    entries = os.listdir(root / "compiled")
+    assert len(entries) == 1 and entries[0].startswith("osc-")  # no temporary left behind
+    later = _child(root)
+    out = later.communicate(timeout=120)[0].splitlines()
+    assert later.returncode == 0 and out[0].startswith("hit") and out[-1] == outputs[0][-1]
+
+
+def test_the_simulator_compiles_through_the_cache(cache, caplog):
+    from builders import table1_parameters
+
+    from planetias.model.dynamics import PlanetaryModel
+    from planetias.model.parameters import SimulationSettings
+    from planetias.model.simulation import Simulator
+
+    model = PlanetaryModel(table1_parameters())
+    settings = SimulationSettings(jit=True)
+    grid = np.linspace(0.0, 0.01, 5)
+    with caplog.at_level(logging.INFO, logger=LOGGER):
+        Simulator(model, settings)._integrator("piece", False, grid, shifted=True)
+        Simulator(model, settings)._integrator("piece", False, grid, shifted=True)
+    messages = [r.getMessage() for r in caplog.records if r.name == LOGGER]
+    assert [m.split()[0] for m in messages] == ["miss", "hit"]
+    assert compiled_cache.cache_folder() == cache
