@@ -1,0 +1,281 @@
+"""Run many independent tasks on Dask, keep each result as it ends, and skip what is done.
+
+A batch (``planetias batch``) or a sweep (``planetias sweep``) is a list of :class:`Task`, each
+one call of a module-level function (picklable, so that it runs in a worker process). The
+engine submits them to a ``dask.distributed`` cluster (a ``LocalCluster`` of worker processes,
+one thread each, or the scheduler at an address), and as each task ends, in the order they
+end:
+
+* its result document goes to ``OUT/results/<name>.json`` (atomically: written to a temporary
+  file in the folder and moved over the old one),
+* ``OUT/results.csv`` and ``OUT/results.parquet`` are rewritten with every result so far
+  (:mod:`.batch_table`),
+* a line on stderr says how many are done, how many failed, and the time left.
+
+So a crash or a kill loses only the tasks then running. A rerun reads the result documents
+first and submits only the tasks whose document is missing, was left by a worker that died,
+or carries another ``task_hash`` (the hash of everything the result depends on: the
+recording's content, the scenario's, the overrides, the options). A task that raises becomes
+an error document with the first line of its message (``status: error``); the batch goes on.
+Such an error is kept on a rerun (the same input fails the same way): delete its document to
+try again.
+
+``workers=0`` runs the tasks one after another in this process, without Dask (the serial
+baseline of ``benchmarks/batch.py``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+__all__ = ["FLEET_HINT", "Task", "file_hash", "missing_fleet", "run_tasks", "text_hash"]
+
+#: What to install for batch runs (dask.distributed and pyarrow).
+FLEET_HINT = "pip install 'planetias[fleet]' (dask[distributed] and pyarrow)"
+
+
+def missing_fleet(need_dask: bool = True) -> list[str]:
+    """The fleet extra's modules that cannot be imported (empty when all are there)."""
+    import importlib.util
+
+    names = ["pyarrow", *(("dask", "distributed") if need_dask else ())]
+    return [n for n in names if importlib.util.find_spec(n) is None]
+
+
+def file_hash(path: str | Path) -> str:
+    """SHA-256 of a file's bytes [hex]."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def text_hash(*parts: Any) -> str:
+    """SHA-256 of the JSON of ``parts`` [hex]."""
+    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work.
+
+    Attributes
+    ----------
+    name : str
+        Unique within the batch; the result document is ``results/<name>.json``.
+    task_hash : str
+        Hash of everything the result depends on (a matching document is not redone).
+    function : callable
+        A module-level function, ``function(*args) -> dict``.
+    args : tuple
+        Its arguments (picklable).
+    labels : dict
+        Copied into the result document (and refreshed on a rerun): where it came from.
+    """
+
+    name: str
+    task_hash: str
+    function: Callable[..., dict]
+    args: tuple = ()
+    labels: dict = field(default_factory=dict)
+
+
+def _one_line(error: BaseException) -> str:
+    text = str(error).strip().splitlines()
+    return text[0] if text else type(error).__name__
+
+
+def _guarded(function, args) -> dict:
+    """Run ``function(*args)``: its result, or an error document, and the time taken."""
+    start = time.perf_counter()
+    try:
+        out = {"status": "ok", "error": None, **function(*args)}
+    except Exception as error:  # a failing task is a row, never the batch's end
+        out = {"status": "error", "error": _one_line(error)}
+    out["seconds"] = time.perf_counter() - start
+    return out
+
+
+def _document(task: Task, out: dict) -> dict:
+    return {"name": task.name, **task.labels, "task_hash": task.task_hash, **out}
+
+
+def _previous(path: Path, task: Task) -> dict | None:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if doc.get("task_hash") != task.task_hash or doc.get("transient"):
+        return None
+    return {**doc, **task.labels}
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(round(seconds), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours}:{minutes:02d}:{secs:02d}" if hours else f"{minutes}:{secs:02d}"
+
+
+class _Ledger:
+    """The results so far, written out as each task ends, and the progress line."""
+
+    def __init__(self, tasks, folder: Path, parquet: bool, stream, quiet: bool, label: str):
+        self.tasks = tasks
+        self.folder = folder
+        self.parquet = parquet
+        self.stream = stream
+        self.quiet = quiet
+        self.label = label
+        self.docs: dict[str, dict] = {}
+        self.start = time.monotonic()
+        self.computed = 0
+        self.to_compute = 0
+
+    def keep(self, doc: dict) -> None:
+        """Store a finished task's document, rewrite the tables, say so."""
+        from .atomic import atomic_write_json
+        from .command_support import jsonable
+
+        doc = jsonable(doc)
+        self.docs[doc["name"]] = doc
+        atomic_write_json(self.folder / "results" / f"{doc['name']}.json", doc)
+        self.computed += 1
+        self.write_tables()
+        self.say(doc)
+
+    def write_tables(self) -> None:
+        from .batch_table import row_from_document, write_tables
+
+        rows = [row_from_document(self.docs[t.name]) for t in self.tasks if t.name in self.docs]
+        write_tables(rows, self.folder, parquet=self.parquet)
+
+    def say(self, doc: dict | None = None) -> None:
+        if self.quiet:
+            return
+        done = len(self.docs)
+        failed = sum(d["status"] != "ok" for d in self.docs.values())
+        elapsed = time.monotonic() - self.start
+        left = self.to_compute - self.computed
+        eta = f", ~{_clock(elapsed / self.computed * left)} left" if self.computed else ""
+        last = ""
+        if doc is not None:
+            last = f" ({doc['name']}: {doc['status'] if doc['error'] is None else doc['error']})"
+        self.stream.write(
+            f"{self.label}: {done}/{len(self.tasks)} done, {failed} failed{eta}{last}\n"
+        )
+        self.stream.flush()
+
+
+def _client(workers: int, scheduler: str | None, processes: bool):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="20s"), None
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=processes,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )
+    return Client(cluster), cluster
+
+
+def run_tasks(
+    tasks: list[Task],
+    folder: str | Path,
+    *,
+    workers: int = 2,
+    scheduler: str | None = None,
+    processes: bool = True,
+    parquet: bool = True,
+    quiet: bool = False,
+    stream: TextIO | None = None,
+    label: str = "batch",
+) -> list[dict]:
+    """Run ``tasks`` (those not done yet), keeping each result as it ends.
+
+    Parameters
+    ----------
+    tasks : list of Task
+        Unique names.
+    folder : path
+        ``OUT``: ``results/``, ``results.csv``, ``results.parquet`` go there.
+    workers : int
+        Worker processes of the local cluster; 0 runs in this process, without Dask.
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``); its workers must see the
+        same files at the same paths.
+    processes : bool
+        Local workers as processes (threads otherwise: for tests).
+    parquet : bool
+        Also write ``results.parquet``.
+    quiet : bool
+        No progress lines on ``stream`` (default stderr).
+    label : str
+        What the progress lines call the run.
+
+    Returns
+    -------
+    list of dict
+        Every task's result document, in the order of ``tasks``.
+    """
+    names = [t.name for t in tasks]
+    if len(set(names)) != len(names):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        raise ValueError(f"tasks named twice: {', '.join(twice)}")
+    folder = Path(folder)
+    (folder / "results").mkdir(parents=True, exist_ok=True)
+    ledger = _Ledger(tasks, folder, parquet, sys.stderr if stream is None else stream, quiet, label)
+    pending = []
+    for task in tasks:
+        previous = _previous(folder / "results" / f"{task.name}.json", task)
+        if previous is None:
+            pending.append(task)
+        else:
+            ledger.docs[task.name] = previous
+    ledger.to_compute = len(pending)
+    if ledger.docs:
+        ledger.write_tables()
+        if not quiet:
+            ledger.stream.write(f"{label}: {len(ledger.docs)} already done, skipped\n")
+    if not pending:
+        ledger.say()
+        return [ledger.docs[n] for n in names]
+    if workers == 0 and not scheduler:
+        for task in pending:
+            ledger.keep(_document(task, _guarded(task.function, task.args)))
+        return [ledger.docs[n] for n in names]
+    _run_on_dask(pending, ledger, workers, scheduler, processes)
+    return [ledger.docs[n] for n in names]
+
+
+def _run_on_dask(pending, ledger: _Ledger, workers, scheduler, processes) -> None:
+    from dask.distributed import as_completed
+
+    client, cluster = _client(workers, scheduler, processes)
+    try:
+        futures = {
+            client.submit(_guarded, t.function, t.args, key=f"{t.name}-{t.task_hash[:12]}"): t
+            for t in pending
+        }
+        for future in as_completed(futures):
+            task = futures[future]
+            try:
+                out = future.result()
+            except Exception as error:  # the worker died or was lost: redone on a rerun
+                out = {"status": "error", "error": _one_line(error), "transient": True}
+            ledger.keep(_document(task, out))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,127 @@
+"""Figures of a batch and of a fleet's trends.
+
+* :func:`batch_figure`: the verdicts per gearbox (stacked counts, failures included) and each
+  recording's tooth stiffness loss and eccentricity depth with their 95 % intervals;
+* :func:`trend_figure`: each gearbox's loss and depth over time with their intervals, the
+  changes that the intervals cannot explain circled.
+
+matplotlib is imported inside the functions, and figures are drawn on a ``Figure`` with the Agg
+canvas (no pyplot, no backend switched).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["batch_figure", "trend_figure"]
+
+_DPI = 120
+_QUANTITIES = (
+    ("tooth_stiffness_loss", "tooth stiffness loss [-]"),
+    ("eccentricity_depth", "eccentricity depth [-]"),
+)
+
+
+def _figure(rows: int, columns: int, size):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(figure)
+    return figure, figure.subplots(rows, columns, squeeze=False)
+
+
+def _interval(ax, xs, rows, name, **style):
+    import numpy as np
+
+    points = [(x, r) for x, r in zip(xs, rows, strict=True) if r.get(name) is not None]
+    if not points:
+        return
+    x = np.array([p[0] for p in points], dtype=float)
+    value = np.array([p[1][name] for p in points])
+    lo = np.array(
+        [
+            p[1][f"{name}_lo"] if p[1][f"{name}_lo"] is not None else v
+            for p, v in zip(points, value, strict=True)
+        ]
+    )
+    hi = np.array(
+        [
+            p[1][f"{name}_hi"] if p[1][f"{name}_hi"] is not None else v
+            for p, v in zip(points, value, strict=True)
+        ]
+    )
+    ax.errorbar(x, value, yerr=[value - lo, hi - value], fmt="o", ms=4, capsize=3, **style)
+
+
+def _label(row: dict) -> str:
+    return "error" if row["status"] != "ok" else (row["verdict"] or "error")
+
+
+def batch_figure(rows: list[dict], path: str | Path) -> Path:
+    """Verdicts per gearbox and the estimates of every recording (``summary.png``)."""
+    import numpy as np
+
+    figure, axes = _figure(1, 3, (13, 4.2))
+    counts_ax, *estimate_axes = axes[0]
+    gearboxes = sorted({r["gearbox"] or "" for r in rows})
+    labels = sorted({_label(r) for r in rows})
+    bottom = np.zeros(len(gearboxes))
+    for k, label in enumerate(labels):
+        counts = np.array(
+            [
+                sum(1 for r in rows if (r["gearbox"] or "") == g and _label(r) == label)
+                for g in gearboxes
+            ]
+        )
+        color = "0.6" if label == "error" else f"C{k}"
+        counts_ax.bar(gearboxes, counts, bottom=bottom, label=label, color=color)
+        bottom += counts
+    counts_ax.set_ylabel("recordings")
+    counts_ax.set_title("verdicts per gearbox")
+    counts_ax.legend(fontsize=8)
+    done = [r for r in rows if r["status"] == "ok"]
+    xs = np.arange(len(done))
+    for ax, (name, label) in zip(estimate_axes, _QUANTITIES, strict=True):
+        _interval(ax, xs, done, name, color="C3")
+        ax.set_xticks(xs, [r["name"] for r in done], rotation=90, fontsize=6)
+        ax.set_ylabel(label)
+        ax.set_title(f"{label.split(' [')[0]}, 95 % intervals")
+        if not any(r.get(name) is not None for r in done):
+            ax.text(
+                0.5,
+                0.5,
+                "not identified (--diagnose-only?)",
+                ha="center",
+                transform=ax.transAxes,
+                color="0.4",
+            )
+    figure.savefig(path, dpi=_DPI)
+    return Path(path)
+
+
+def trend_figure(trends: dict, path: str | Path) -> Path:
+    """Each gearbox's estimates over time (``trend.png``); ``trends`` from
+    :func:`~.batch_trend.gearbox_trends`."""
+    figure, axes = _figure(len(_QUANTITIES), 1, (9, 3.0 * len(_QUANTITIES)))
+    for (ax,), (name, label) in zip(axes, _QUANTITIES, strict=True):
+        for k, (gearbox, rows) in enumerate(sorted(trends.items())):
+            xs = [r["_t"] for r in rows]
+            _interval(ax, xs, rows, name, color=f"C{k}", label=gearbox)
+            flagged = [(r["_t"], r[name]) for r in rows if name in r["_flags"]]
+            if flagged:
+                ax.scatter(
+                    *zip(*flagged, strict=True),
+                    s=160,
+                    facecolors="none",
+                    edgecolors="C3",
+                    linewidths=1.5,
+                )
+        ax.set_ylabel(label)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[-1][0].set_xlabel("time (the manifest's; ISO dates as seconds since 1970)")
+    axes[0][0].set_title(
+        "estimates over time, 95 % intervals; circled: a change the intervals cannot explain"
+    )
+    figure.savefig(path, dpi=_DPI)
+    return Path(path)

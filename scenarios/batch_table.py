@@ -1,0 +1,172 @@
+"""The table of a batch: one row per recording, as ``results.csv`` and ``results.parquet``.
+
+A row is flattened from the recording's result document (``results/<name>.json``, written by
+:mod:`.batch_engine`): where it came from, its hashes, the verdict, each estimate with its
+standard deviation and 95 % interval, the adequacy of the selected model, the time taken, and
+the one-line error of a recording that failed. Both files are rewritten atomically whenever a
+recording ends, so at any moment they hold every recording done so far; the CSV needs nothing
+beyond the standard library to read (``planetias trend`` reads it), the Parquet file keeps the
+types (pyarrow).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+__all__ = [
+    "COLUMNS",
+    "ESTIMATES",
+    "read_table",
+    "row_from_document",
+    "write_tables",
+]
+
+#: The identification's estimates in the table, each as ``NAME``, ``NAME_std``, ``NAME_lo``
+#: and ``NAME_hi`` (the 95 % interval).
+ESTIMATES = (
+    "tooth_stiffness_loss",
+    "eccentricity_depth",
+    "eccentricity_phase_deg",
+    "load_torque",
+    "input_speed",
+    "mesh_stiffness_factor",
+)
+
+_HEAD = {
+    "name": "string",
+    "file": "string",
+    "gearbox": "string",
+    "time": "string",
+    "scenario": "string",
+    "overrides": "string",
+    "content_hash": "string",
+    "task_hash": "string",
+    "status": "string",
+    "verdict": "string",
+    "diagnosis_verdict": "string",
+    "kurtosis_reconstructed": "float64",
+}
+_TAIL = {
+    "fault_tooth": "int64",
+    "residual_over_noise": "float64",
+    "adequate": "bool",
+    "seconds": "float64",
+    "error": "string",
+}
+
+#: Every column and its type (Arrow type names).
+COLUMNS = {
+    **_HEAD,
+    **{f"{name}{suffix}": "float64" for name in ESTIMATES for suffix in ("", "_std", "_lo", "_hi")},
+    **_TAIL,
+}
+
+
+def _number(value):
+    if value is None or isinstance(value, str) or isinstance(value, bool):
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def row_from_document(doc: dict) -> dict:
+    """One table row from a recording's result document (missing values are None)."""
+    diagnosis = doc.get("diagnosis") or {}
+    identification = doc.get("identification") or {}
+    adequacy = identification.get("adequacy") or {}
+    row = {
+        "name": doc.get("name"),
+        "file": doc.get("recording"),
+        "gearbox": doc.get("gearbox"),
+        "time": doc.get("time") or None,
+        "scenario": doc.get("scenario"),
+        "overrides": ";".join(doc.get("overrides") or ()) or None,
+        "content_hash": doc.get("content_hash"),
+        "task_hash": doc.get("task_hash"),
+        "status": doc.get("status"),
+        "verdict": identification.get("verdict") or diagnosis.get("verdict"),
+        "diagnosis_verdict": diagnosis.get("verdict"),
+        "kurtosis_reconstructed": _number(diagnosis.get("kurtosis_reconstructed")),
+    }
+    for name in ESTIMATES:
+        entry = identification.get(name) or {}
+        interval = entry.get("ci95") or (None, None)
+        row[name] = _number(entry.get("value"))
+        row[f"{name}_std"] = _number(entry.get("std"))
+        row[f"{name}_lo"] = _number(interval[0])
+        row[f"{name}_hi"] = _number(interval[1])
+    tooth = identification.get("fault_tooth")
+    row["fault_tooth"] = None if tooth is None else int(tooth)
+    row["residual_over_noise"] = _number(adequacy.get("residual_over_noise"))
+    row["adequate"] = adequacy.get("adequate")
+    row["seconds"] = _number(doc.get("seconds"))
+    row["error"] = doc.get("error")
+    return row
+
+
+def _csv_text(rows: list[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(COLUMNS), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: "" if row.get(k) is None else row[k] for k in COLUMNS})
+    return buffer.getvalue()
+
+
+def _parquet_bytes(rows: list[dict]) -> bytes:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    schema = pa.schema([(name, pa.type_for_alias(kind)) for name, kind in COLUMNS.items()])
+    table = pa.Table.from_pylist([{k: row.get(k) for k in COLUMNS} for row in rows], schema)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    return sink.getvalue().to_pybytes()
+
+
+def write_tables(rows: list[dict], folder: str | Path, parquet: bool = True) -> list[Path]:
+    """Write ``results.csv`` (and ``results.parquet``) into ``folder`` atomically."""
+    from .atomic import atomic_write_bytes, atomic_write_text
+
+    folder = Path(folder)
+    written = [atomic_write_text(folder / "results.csv", _csv_text(rows))]
+    if parquet:
+        written.append(atomic_write_bytes(folder / "results.parquet", _parquet_bytes(rows)))
+    return written
+
+
+def read_table(path: str | Path) -> list[dict]:
+    """Rows of a ``results.csv``, typed by :data:`COLUMNS` (empty cells are None).
+
+    Raises
+    ------
+    ValueError
+        A file that is not a batch table (one line naming it and the missing columns).
+    """
+    text = Path(path).read_text(encoding="utf-8")
+    reader = csv.DictReader(io.StringIO(text))
+    missing = [
+        c for c in ("name", "gearbox", "time", "status") if c not in (reader.fieldnames or ())
+    ]
+    if missing:
+        raise ValueError(f"{path}: not a batch table (no column {', '.join(missing)})")
+    rows = []
+    for raw in reader:
+        row = {}
+        for name, kind in COLUMNS.items():
+            cell = raw.get(name, "")
+            if cell in ("", None):
+                row[name] = None
+            elif kind == "float64":
+                row[name] = float(cell)
+            elif kind == "int64":
+                row[name] = int(cell)
+            elif kind == "bool":
+                row[name] = cell == "True"
+            else:
+                row[name] = cell
+        rows.append(row)
+    return rows
