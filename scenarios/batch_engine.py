@@ -44,10 +44,15 @@ FLEET_HINT = "pip install 'planetias[fleet]' (dask[distributed] and pyarrow)"
 
 def missing_fleet(need_dask: bool = True) -> list[str]:
     """The fleet extra's modules that cannot be imported (empty when all are there)."""
-    import importlib.util
+    import importlib
 
-    names = ["pyarrow", *(("dask", "distributed") if need_dask else ())]
-    return [n for n in names if importlib.util.find_spec(n) is None]
+    missing = []
+    for name in ["pyarrow", *(("dask", "distributed") if need_dask else ())]:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            missing.append(name)
+    return missing
 
 
 def file_hash(path: str | Path) -> str:
