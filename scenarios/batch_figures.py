@@ -118,7 +118,17 @@ def trend_figure(trends: dict, path: str | Path) -> Path:
                     linewidths=1.5,
                 )
         ax.set_ylabel(label)
-        ax.legend(fontsize=8, loc="upper left")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, loc="upper left")
+        else:
+            ax.text(
+                0.5,
+                0.5,
+                "no estimates (--diagnose-only?)",
+                ha="center",
+                transform=ax.transAxes,
+                color="0.4",
+            )
     axes[-1][0].set_xlabel("time (the manifest's; ISO dates as seconds since 1970)")
     axes[0][0].set_title(
         "estimates over time, 95 % intervals; circled: a change the intervals cannot explain"
