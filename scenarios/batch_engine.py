@@ -133,8 +133,9 @@ def _clock(seconds: float) -> str:
 class _Ledger:
     """The results so far, written out as each task ends, and the progress line."""
 
-    def __init__(self, tasks, folder: Path, parquet: bool, stream, quiet: bool, label: str):
+    def __init__(self, tasks, folder: Path, parquet: bool, stream, quiet: bool, label: str, row):
         self.tasks = tasks
+        self.row = row
         self.folder = folder
         self.parquet = parquet
         self.stream = stream
@@ -158,10 +159,11 @@ class _Ledger:
         self.say(doc)
 
     def write_tables(self) -> None:
-        from .batch_table import row_from_document, write_tables
+        from .batch_table import COLUMNS, row_from_document, write_tables
 
-        rows = [row_from_document(self.docs[t.name]) for t in self.tasks if t.name in self.docs]
-        write_tables(rows, self.folder, parquet=self.parquet)
+        row, columns = self.row or (row_from_document, COLUMNS)
+        rows = [row(self.docs[t.name]) for t in self.tasks if t.name in self.docs]
+        write_tables(rows, self.folder, parquet=self.parquet, columns=columns)
 
     def say(self, doc: dict | None = None) -> None:
         if self.quiet:
@@ -206,6 +208,7 @@ def run_tasks(
     quiet: bool = False,
     stream: TextIO | None = None,
     label: str = "batch",
+    table: tuple | None = None,
 ) -> list[dict]:
     """Run ``tasks`` (those not done yet), keeping each result as it ends.
 
@@ -228,6 +231,9 @@ def run_tasks(
         No progress lines on ``stream`` (default stderr).
     label : str
         What the progress lines call the run.
+    table : (callable, dict), optional
+        ``(row_from_document, columns)`` of the results table (default: the batch's,
+        :mod:`.batch_table`).
 
     Returns
     -------
@@ -240,7 +246,8 @@ def run_tasks(
         raise ValueError(f"tasks named twice: {', '.join(twice)}")
     folder = Path(folder)
     (folder / "results").mkdir(parents=True, exist_ok=True)
-    ledger = _Ledger(tasks, folder, parquet, sys.stderr if stream is None else stream, quiet, label)
+    stream = sys.stderr if stream is None else stream
+    ledger = _Ledger(tasks, folder, parquet, stream, quiet, label, table)
     pending = []
     for task in tasks:
         previous = _previous(folder / "results" / f"{task.name}.json", task)

@@ -107,34 +107,41 @@ def row_from_document(doc: dict) -> dict:
     return row
 
 
-def _csv_text(rows: list[dict]) -> str:
+def _csv_text(rows: list[dict], columns: dict) -> str:
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(COLUMNS), lineterminator="\n")
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
     writer.writeheader()
     for row in rows:
-        writer.writerow({k: "" if row.get(k) is None else row[k] for k in COLUMNS})
+        writer.writerow({k: "" if row.get(k) is None else row[k] for k in columns})
     return buffer.getvalue()
 
 
-def _parquet_bytes(rows: list[dict]) -> bytes:
+def _parquet_bytes(rows: list[dict], columns: dict) -> bytes:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    schema = pa.schema([(name, pa.type_for_alias(kind)) for name, kind in COLUMNS.items()])
-    table = pa.Table.from_pylist([{k: row.get(k) for k in COLUMNS} for row in rows], schema)
+    schema = pa.schema([(name, pa.type_for_alias(kind)) for name, kind in columns.items()])
+    table = pa.Table.from_pylist([{k: row.get(k) for k in columns} for row in rows], schema)
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     return sink.getvalue().to_pybytes()
 
 
-def write_tables(rows: list[dict], folder: str | Path, parquet: bool = True) -> list[Path]:
-    """Write ``results.csv`` (and ``results.parquet``) into ``folder`` atomically."""
+def write_tables(
+    rows: list[dict], folder: str | Path, parquet: bool = True, columns: dict | None = None
+) -> list[Path]:
+    """Write ``results.csv`` (and ``results.parquet``) into ``folder`` atomically.
+
+    ``columns`` maps each column to its Arrow type name (default :data:`COLUMNS`).
+    """
     from .atomic import atomic_write_bytes, atomic_write_text
 
     folder = Path(folder)
-    written = [atomic_write_text(folder / "results.csv", _csv_text(rows))]
+    columns = COLUMNS if columns is None else columns
+    written = [atomic_write_text(folder / "results.csv", _csv_text(rows, columns))]
     if parquet:
-        written.append(atomic_write_bytes(folder / "results.parquet", _parquet_bytes(rows)))
+        data = _parquet_bytes(rows, columns)
+        written.append(atomic_write_bytes(folder / "results.parquet", data))
     return written
 
 

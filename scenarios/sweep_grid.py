@@ -1,0 +1,84 @@
+"""The grid of a sweep: ``--grid KEY=V1,V2,...`` options and the points they span.
+
+Each ``--grid`` names one scenario key (any key ``--set`` accepts) and its values, separated
+by commas (so a value cannot itself hold a comma: lists are out). The points are the
+Cartesian product of the grids, the last grid varying fastest; each point is a tuple of
+``KEY=VALUE`` overrides applied after the command's ``--set``. A point's name is its index
+and values (``p003-operating.load_torque_Nm=60``, characters outside ``[A-Za-z0-9._=-]``
+replaced), stable from one run to the next of the same grid.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+
+__all__ = ["GridError", "grid_points", "parse_grid", "point_name"]
+
+#: Most points a sweep may have (a typo such as 1e4 values would otherwise queue them all).
+MAX_POINTS = 10_000
+
+
+class GridError(ValueError):
+    """A ``--grid`` that cannot be used, one line echoing it."""
+
+
+def parse_grid(text: str) -> tuple[str, list[str]]:
+    """``"KEY=V1,V2"`` as ``(KEY, ["V1", "V2"])``, the key and every value checked.
+
+    Raises
+    ------
+    GridError
+        No ``=``, an empty value, a value repeated, or a key or value ``--set`` refuses.
+    """
+    from .overrides import parse_override
+
+    key, equals, values = text.partition("=")
+    key = key.strip()
+    if not equals or not key:
+        raise GridError(
+            f"--grid {text!r}: expected KEY=V1,V2,..., e.g. operating.load_torque_Nm=50,75"
+        )
+    items = [v.strip() for v in values.split(",")]
+    if not values.strip() or any(not v for v in items):
+        raise GridError(f"--grid {text!r}: an empty value (values are separated by commas)")
+    twice = sorted({v for v in items if items.count(v) > 1})
+    if twice:
+        raise GridError(f"--grid {text!r}: {', '.join(twice)} given twice")
+    for value in items:
+        try:
+            parse_override(f"{key}={value}")
+        except ValueError as error:
+            raise GridError(f"--grid {text!r}: {error}") from None
+    return key, items
+
+
+def grid_points(grids: list[tuple[str, list[str]]]) -> list[tuple[str, ...]]:
+    """Every point of the grids: tuples of ``KEY=VALUE``, the last grid fastest.
+
+    Raises
+    ------
+    GridError
+        A key given by two grids, or more than :data:`MAX_POINTS` points.
+    """
+    keys = [k for k, _ in grids]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise GridError(f"--grid {', '.join(twice)}: the same key in two grids")
+    count = 1
+    for _, values in grids:
+        count *= len(values)
+    if count > MAX_POINTS:
+        raise GridError(f"the grids span {count} points, more than {MAX_POINTS}")
+    axes = [[f"{k}={v}" for v in values] for k, values in grids]
+    return [tuple(point) for point in itertools.product(*axes)]
+
+
+def point_name(index: int, point: tuple[str, ...]) -> str:
+    """The point's name for its result file (index and values)."""
+    parts = []
+    for override in point:
+        key, _, value = override.partition("=")
+        parts.append(f"{key.rpartition('.')[2]}={value}")
+    text = "-".join(parts)
+    return f"p{index:03d}-" + re.sub(r"[^A-Za-z0-9._=-]", "_", text)[:80]

@@ -1,0 +1,141 @@
+"""One point of a sweep: ``record`` and ``diagnose`` of the scenario at that point.
+
+:func:`point_task` simulates the scenario with the point's overrides the way ``planetias
+record`` does (:func:`~.commands_recording.recorder_pulse_times` and
+:func:`~.recording_io.simulated_recording`, the encoder's artefacts seeded), checks the pulse
+train and runs the paper's chain and its verdict
+(:func:`~.commands_diagnose.diagnose_ias`) on it. The table (:data:`SWEEP_COLUMNS`) holds the
+point's values, the simulated condition, the verdict, kurtosis, SER and the TSA indicators.
+The tasks run on :mod:`.batch_engine`, resumable like a batch.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["SWEEP_COLUMNS", "point_task", "sweep_row", "sweep_tasks"]
+
+#: Bumped when a point's result would change for the same inputs (old results are redone).
+TASK_VERSION = 1
+
+_INDICATORS = ("fm0", "fm4", "na4", "m6a", "m8a")
+
+#: The sweep table's fixed columns and their Arrow types (the grid's keys come first).
+SWEEP_COLUMNS = {
+    "name": "string",
+    "status": "string",
+    "condition": "string",
+    "verdict": "string",
+    "kurtosis_raw": "float64",
+    "kurtosis_reconstructed": "float64",
+    "ser_1": "float64",
+    "ser_2": "float64",
+    "ser_3": "float64",
+    **{name: "float64" for name in _INDICATORS},
+    "seconds": "float64",
+    "error": "string",
+}
+
+
+def _finite(value):
+    if value is None or isinstance(value, str):
+        return None
+    return float(value) if math.isfinite(value) else None
+
+
+def point_task(scenario_spec: str, overrides: tuple[str, ...], seed: int | None) -> dict:
+    """Simulate and diagnose the scenario at one point.
+
+    Returns
+    -------
+    dict
+        ``condition`` (the simulated one's label) and ``diagnosis`` (verdict, reason,
+        kurtosis, SER, indicators).
+    """
+    from .commands_diagnose import diagnose_ias
+    from .commands_recording import (
+        minimum_pulses,
+        process_pulses,
+        recorder_pulse_times,
+        scenario_orders,
+    )
+    from .line_error_file import load_line_errors
+    from .loader import load_scenario
+    from .recording_io import simulated_recording
+
+    scenario = load_scenario(scenario_spec, overrides=overrides)
+    e, ppr = scenario.encoder, scenario.encoder.ppr
+    offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, ppr)
+    recording = simulated_recording(
+        recorder_pulse_times(scenario),
+        ppr,
+        counter_clock_Hz=e.counter_clock_Hz,
+        line_error_rms_rad=e.line_error_rms_rad,
+        timing_jitter_s=e.timing_jitter_s,
+        ias_noise_rad_per_s=e.ias_noise_rad_per_s,
+        seed=e.seed if seed is None else seed,
+        line_pattern_seed=e.line_pattern_seed,
+        line_offsets=offsets,
+        source=f"sweep {scenario.name} {' '.join(overrides)}",
+    )
+    orders = scenario_orders(scenario)
+    need, why = minimum_pulses(orders, ppr)
+    processed = process_pulses(recording, ppr, min_pulses=need, min_pulses_reason=why)
+    diagnosis = diagnose_ias(
+        processed.ias.speed, ppr, orders, uncorrected=processed.uncorrected_speed()
+    )
+    a = diagnosis.analysis
+    return {
+        "condition": scenario.parameters.condition.label,
+        "diagnosis": {
+            "verdict": diagnosis.verdict.label,
+            "reason": diagnosis.verdict.reason,
+            "kurtosis_raw": _finite(float(a.kurtosis_raw)),
+            "kurtosis_reconstructed": _finite(float(a.kurtosis_reconstructed)),
+            "ser": [_finite(float(s)) for s in a.ser.values],
+            "indicators": {k: _finite(diagnosis.indicators[k]) for k in _INDICATORS},
+        },
+    }
+
+
+def sweep_row(doc: dict) -> dict:
+    """One table row of a point's result document (the grid's values under their keys)."""
+    diagnosis = doc.get("diagnosis") or {}
+    ser = list(diagnosis.get("ser") or ()) + [None] * 3
+    indicators = diagnosis.get("indicators") or {}
+    row = dict(doc.get("grid") or {})
+    row.update(
+        name=doc.get("name"),
+        status=doc.get("status"),
+        condition=doc.get("condition"),
+        verdict=diagnosis.get("verdict"),
+        kurtosis_raw=_finite(diagnosis.get("kurtosis_raw")),
+        kurtosis_reconstructed=_finite(diagnosis.get("kurtosis_reconstructed")),
+        ser_1=_finite(ser[0]),
+        ser_2=_finite(ser[1]),
+        ser_3=_finite(ser[2]),
+        seconds=_finite(doc.get("seconds")),
+        error=doc.get("error"),
+        **{k: _finite(indicators.get(k)) for k in _INDICATORS},
+    )
+    return row
+
+
+def sweep_tasks(scenario_spec: str, overrides, points, seed: int | None) -> tuple[list, dict]:
+    """The tasks of a sweep and the table's columns (the grid's keys, then the fixed ones)."""
+    from .batch_engine import Task, file_hash, text_hash
+    from .loader import resolve_scenario
+    from .sweep_grid import point_name
+
+    scenario_hash = file_hash(resolve_scenario(scenario_spec)[0])
+    keys = [p.partition("=")[0] for p in points[0]] if points else []
+    tasks = []
+    for index, point in enumerate(points):
+        every = (*overrides, *point)
+        digest = text_hash(TASK_VERSION, scenario_hash, every, seed)
+        grid = {p.partition("=")[0]: p.partition("=")[2] for p in point}
+        labels = {"scenario": scenario_spec, "overrides": list(every), "grid": grid}
+        tasks.append(
+            Task(point_name(index, point), digest, point_task, (scenario_spec, every, seed), labels)
+        )
+    return tasks, {**dict.fromkeys(keys, "string"), **SWEEP_COLUMNS}
