@@ -11,7 +11,7 @@ a hash of everything that determines the binary:
   form would do but is not deterministic: the same expression serialized after an
   integrator was built from it came out 30 % longer, measured),
 * the integrator's plugin, output grid and options (tolerances, compiler flags),
-* the CasADi version and the compiler (the first line of ``gcc --version``).
+* the CasADi version and the compiler (its resolved path, size and modification time).
 
 A later build of the same integrator, in this process or another, deserializes it in a few
 milliseconds instead of compiling. Each entry starts with a line holding the SHA-256 of its
@@ -37,7 +37,6 @@ import json
 import logging
 import os
 import shutil
-import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -67,18 +66,21 @@ def cache_folder() -> Path:
 
 @functools.cache
 def _compiler_identity(compiler: str) -> str:
-    """First line of ``COMPILER --version``, or ``missing`` (the build then fails anyway)."""
+    """The compiler's resolved path, size and modification time (``missing`` if absent).
+
+    The resolved path names the version (``/usr/bin/x86_64-linux-gnu-gcc-12``) and an
+    upgrade in place changes the size or time; reading them costs no subprocess (``gcc
+    --version`` took 20-60 ms of a warm start on this machine).
+    """
     path = shutil.which(compiler)
     if path is None:
         return f"{compiler}: missing"
+    real = os.path.realpath(path)
     try:
-        out = subprocess.run(
-            [path, "--version"], capture_output=True, text=True, timeout=10, check=False
-        )
-    except (OSError, subprocess.SubprocessError):
-        return f"{path}: unknown version"
-    first = (out.stdout or out.stderr).strip().splitlines()
-    return f"{path}: {first[0] if first else 'unknown version'}"
+        info = os.stat(real)
+    except OSError:
+        return f"{real}: unreadable"
+    return f"{real} {info.st_size} {info.st_mtime_ns}"
 
 
 def _key(name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict) -> str:
