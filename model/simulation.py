@@ -19,6 +19,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from .compiled_cache import compiled_integrator
 from .dynamics import PlanetaryModel
 from .parameters import SimulationSettings
 from .periodic_shooting import orbit_tolerance, shoot_forward
@@ -350,7 +351,7 @@ class Simulator:
             start = time.perf_counter()
             dae = self._dae(variational, shifted)
             opts = _integrator_options(self.settings, jit=jit)
-            self._cache[cache_key] = ca.integrator(
+            self._cache[cache_key] = compiled_integrator(
                 key, self.settings.integrator, dae, 0.0, grid, opts
             )
             self.build_seconds += time.perf_counter() - start
