@@ -34,7 +34,7 @@ def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, not
     notes : list of str
         What the recording's metadata said that may differ from the scenario.
     """
-    from planetias.scenarios.command_support import jsonable
+    from planetias.scenarios.jsondata import jsonable
 
     a, v = carrier.analysis, carrier.verdict
     mean_speed = float(speed.mean())

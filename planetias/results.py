@@ -128,7 +128,7 @@ class Recording:
 
     def to_dict(self) -> dict:
         """Source, pulses, PPR, counter clock, metadata and the truth (if simulated)."""
-        from planetias.scenarios.command_support import jsonable
+        from planetias.scenarios.jsondata import jsonable
 
         return jsonable(
             {

@@ -149,7 +149,7 @@ class _Ledger:
     def keep(self, doc: dict) -> None:
         """Store a finished task's document, rewrite the tables, say so."""
         from .atomic import atomic_write_json
-        from .command_support import jsonable
+        from .jsondata import jsonable
 
         doc = jsonable(doc)
         self.docs[doc["name"]] = doc

@@ -72,7 +72,6 @@ def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 
     """
     import numpy as np
 
-    from .command_support import jsonable
     from .commands_diagnose import diagnose_ias
     from .commands_identify import summary_document
     from .commands_recording import (
@@ -81,6 +80,7 @@ def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 
         read_for_command,
         scenario_orders,
     )
+    from .jsondata import jsonable
     from .loader import load_scenario
     from .recording_checks import check_metadata, check_orders
 

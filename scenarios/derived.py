@@ -132,7 +132,7 @@ def derived_quantities(scenario: Scenario) -> dict[str, Any]:
 
 def si_parameters(scenario: Scenario) -> dict[str, Any]:
     """The scenario's dataclasses (parameters, simulation, encoder) as nested SI data."""
-    from .command_support import jsonable
+    from .jsondata import jsonable
 
     return {
         "parameters": jsonable(scenario.parameters),
