@@ -40,12 +40,12 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from planetias.batch_task import recording_tasks
 from planetias.scenarios.batch_engine import run_tasks
 from planetias.scenarios.batch_manifest import items_from_recordings
-from planetias.scenarios.batch_task import recording_tasks
 
 SCENARIOS = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")
-PLANETIAS = [sys.executable, "-m", "planetias.scenarios.cli"]
+PLANETIAS = [sys.executable, "-m", "planetias.cli"]
 
 
 def make_recordings(folder: Path, count: int, revolutions: float) -> list[Path]:

@@ -1,6 +1,6 @@
 """How fast bad input is refused (issue 10), as ratios against loading a valid scenario.
 
-Each case runs ``planetias.scenarios.cli.main`` in this process (the start of Python and the
+Each case runs ``planetias.cli.main`` in this process (the start of Python and the
 import of the package are left out: they are the same for every command) and must exit 2;
 the baseline is ``planetias scenario paper/healthy`` (exit 0) in the same run. Each figure is
 the best of ``REPEATS`` runs. The target: every refusal well under a second. Those after the
@@ -21,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from planetias.scenarios import cli
+from planetias import cli
 
 REPEATS = 3
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import os
 from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -36,12 +37,16 @@ from .results import (
 
 __all__ = [
     "VARIANTS",
+    "PreparedIdentification",
     "characteristic_orders",
     "compare",
     "diagnose",
+    "fit_prepared",
+    "identification_settings",
     "identify",
     "load_scenario",
     "mesh_stiffness",
+    "prepare_identification",
     "read_recording",
     "record",
     "simulate",
@@ -229,12 +234,12 @@ def read_recording(path, *, ppr: int | None = None, channel: str | None = None) 
 
 
 # -- diagnosis and identification ---------------------------------------------------------------
-def _room_recording(recording):
+def _room_recording(recording, channel: str | None = None, ppr: int | None = None):
     """The rooms' Recording of a path, a face Recording or a rooms' Recording."""
     if isinstance(recording, Recording):
         return recording.data
     if isinstance(recording, str | os.PathLike):
-        return read_recording(recording).data
+        return read_recording(recording, ppr=ppr, channel=channel).data
     if hasattr(recording, "pulse_times") and hasattr(recording, "counter_values"):
         return recording
     raise TypeError(
@@ -255,8 +260,10 @@ def diagnose(
     scenario,
     *,
     ppr: int | None = None,
+    channel: str | None = None,
     repair: bool = False,
     remove_line_error: bool = False,
+    encoder=None,
     quiet: bool = True,
 ) -> Diagnosis:
     """The paper's chain and a verdict: kurtosis (Table 3), SER (Table 4), TSA indicators.
@@ -269,12 +276,19 @@ def diagnose(
         Its gear set gives the orders; its encoder the PPR when nothing else does.
     ppr : int, optional
         Pulses (samples) per revolution.
+    channel : str, optional
+        The file's encoder channel, for a path (:func:`read_recording`).
     repair, remove_line_error : bool
-        Fill missing and drop doubled pulses; remove the encoder's line-spacing error.
+        Fill missing and drop doubled pulses; remove the encoder's line-spacing error
+        estimated from the record itself.
+    encoder : path, optional
+        A calibration file of ``planetias encoder-calibrate``: its line errors are taken out
+        of the edge times first (its PPR must be the recording's).
     quiet : bool
         No progress on stderr.
     """
     from planetias.diagnostics import diagnose_carrier_ias
+    from planetias.scenarios.progress import step
     from planetias.scenarios.pulse_pipeline import (
         gear_protected_orders,
         minimum_pulses,
@@ -297,32 +311,150 @@ def diagnose(
         angle = np.arange(speed.size) * 2 * np.pi / spr
         uncorrected = None
     else:
-        data = _room_recording(recording_or_ias)
+        data = _room_recording(recording_or_ias, channel, ppr)
         spr = _settled_ppr(data, ppr, scenario)
         notes = check_metadata(data, scenario)
         need, why = minimum_pulses(orders, spr)
         protect = gear_protected_orders(scenario, spr) if remove_line_error else ()
-        processed = process_pulses(
-            data,
-            spr,
-            repair=repair,
-            remove_line_error=remove_line_error,
-            protect_orders=protect,
-            min_pulses=need,
-            min_pulses_reason=why,
-        )
+        with step("checking the pulse train", quiet=quiet):
+            processed = process_pulses(
+                data,
+                spr,
+                repair=repair,
+                remove_line_error=remove_line_error,
+                protect_orders=protect,
+                min_pulses=need,
+                min_pulses_reason=why,
+                encoder=None if encoder is None else str(encoder),
+            )
         speed, angle = processed.ias.speed, processed.ias.angle
         uncorrected = processed.uncorrected_speed()
     log.info("diagnosing %d IAS samples at %d per revolution", speed.size, spr)
-    carrier = diagnose_carrier_ias(
-        speed, spr, orders.sun_fault, orders.mesh, orders.sun_relative, uncorrected=uncorrected
-    )
-    g = scenario.gearset
-    check = None
-    if speed.size / spr * g.ring_teeth / g.sun_teeth >= 4.0:
-        check = check_orders(speed, scenario, spr)
+    with step("analysing the IAS", quiet=quiet):
+        carrier = diagnose_carrier_ias(
+            speed, spr, orders.sun_fault, orders.mesh, orders.sun_relative, uncorrected=uncorrected
+        )
+        g = scenario.gearset
+        check = None
+        if speed.size / spr * g.ring_teeth / g.sun_teeth >= 4.0:
+            check = check_orders(speed, scenario, spr)
     document = diagnosis_document(scenario, processed, carrier, speed, spr, check, notes)
     return Diagnosis(document["verdict"], document, carrier, angle, speed, orders, processed)
+
+
+@dataclass(frozen=True)
+class PreparedIdentification:
+    """A recording checked and turned into what the fit reads (:func:`prepare_identification`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+    processed : ProcessedPulses
+        The pulse train, its quality report and IAS.
+    measured : MeasuredIAS
+        The IAS with its line numbers and noise by kind, as the fit reads it.
+    notes : list of str
+        What the recording's metadata said that may differ from the scenario.
+    ppr : int
+    """
+
+    scenario: Any
+    processed: Any
+    measured: Any
+    notes: list
+    ppr: int
+
+
+def prepare_identification(
+    recording,
+    scenario,
+    *,
+    ppr: int | None = None,
+    channel: str | None = None,
+    repair: bool = False,
+    encoder=None,
+    first_line: int | None = None,
+) -> PreparedIdentification:
+    """The first step of :func:`identify`: check the recording against the scenario, check
+    its pulse train, take out a calibration's line errors, and measure its noise by kind.
+
+    Raises
+    ------
+    ValueError
+        Bad input: a recording of another gear set (by its metadata), too few pulses, a gap.
+    """
+    from planetias.estimation import MeasuredIAS
+    from planetias.scenarios.pulse_pipeline import gear_protected_orders, noise_of, process_pulses
+    from planetias.scenarios.recording_checks import check_metadata
+
+    scenario = load_scenario(scenario)
+    data = _room_recording(recording, channel, ppr)
+    spr = _settled_ppr(data, ppr, scenario)
+    if first_line is not None and (isinstance(first_line, bool) or first_line < 0):
+        raise ValueError(f"first_line={first_line!r} must be a line index >= 0")
+    notes = check_metadata(data, scenario)
+    protect = gear_protected_orders(scenario, spr)
+    processed = process_pulses(
+        data,
+        spr,
+        repair=repair,
+        min_pulses=3,
+        encoder=None if encoder is None else str(encoder),
+        first_line=first_line,
+        protect_orders=protect,
+    )
+    first = first_line
+    if first is None:
+        first = int(data.metadata.get("first_pulse_line", 1))
+    speed = np.asarray(processed.ias.speed)
+    noise = noise_of(processed, protect)
+    measured = MeasuredIAS(speed, first + 1 + np.arange(speed.size), spr, data.source, noise)
+    return PreparedIdentification(scenario, processed, measured, notes, spr)
+
+
+def identification_settings(
+    *,
+    mode: str = "periodic",
+    criterion: str = "bic",
+    nuisance: Sequence[str] | None = None,
+    max_iterations: int = 40,
+):
+    """:class:`~planetias.estimation.IdentificationSettings` from :func:`identify`'s options."""
+    from planetias.estimation import IdentificationSettings
+    from planetias.estimation.solve import GaussNewtonSettings
+
+    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations:
+        raise ValueError(f"max_iterations={max_iterations!r} must be an integer >= 1")
+    if max_iterations < 1:
+        raise ValueError(f"max_iterations={max_iterations!r} must be an integer >= 1")
+    kwargs: dict[str, Any] = {
+        "mode": mode,
+        "criterion": criterion,
+        "solver": GaussNewtonSettings(max_iterations=int(max_iterations)),
+    }
+    if nuisance is not None:
+        if isinstance(nuisance, str):
+            raise TypeError(f"nuisance={nuisance!r} must be a sequence of names")
+        kwargs["nuisance"] = tuple(nuisance)
+    return IdentificationSettings(**kwargs)
+
+
+def fit_prepared(
+    prepared: PreparedIdentification, identifier=None, *, settings=None, progress=None
+):
+    """The second step of :func:`identify`: fit and select (an ``Identifier`` may be reused
+    for recordings of the same scenario and PPR)."""
+    from planetias.estimation import Identifier
+
+    if identifier is None:
+        settings = identification_settings() if settings is None else settings
+        s = prepared.scenario
+        identifier = Identifier(s.parameters, s.simulation, prepared.ppr, settings)
+    source = prepared.measured.source
+    log.info("identifying %s: %d IAS samples", source, prepared.measured.size)
+    result = identifier.identify(prepared.measured, progress=progress)
+    document = identification_document(result, source, prepared.scenario.name)
+    return Identification(document["verdict"], document, result, prepared.ppr)
 
 
 def identify(
@@ -335,7 +467,9 @@ def identify(
     max_iterations: int = 40,
     first_line: int | None = None,
     ppr: int | None = None,
+    channel: str | None = None,
     repair: bool = False,
+    encoder=None,
     progress: Callable[[str, int, float], None] | None = None,
 ) -> Identification:
     """Fit the model to a recording's carrier IAS and select the condition (Section 7).
@@ -343,7 +477,8 @@ def identify(
     The healthy, localized-fault, eccentricity and both models are fitted by Gauss-Newton
     (multiple shooting for ``mode='multiple_shooting'``) and one is selected by BIC (or
     AIC); the verdict is ``inconclusive`` when even the best leaves a residual its noise
-    cannot explain.
+    cannot explain. :func:`prepare_identification` and :func:`fit_prepared` are its two
+    steps.
 
     Parameters
     ----------
@@ -360,8 +495,12 @@ def identify(
     first_line : int, optional
         Encoder line of the first pulse (default the recording's ``first_pulse_line``, else 1).
     ppr : int, optional
+    channel : str, optional
+        The file's encoder channel, for a path.
     repair : bool
         Fill missing and drop doubled pulses first.
+    encoder : path, optional
+        A calibration file of ``planetias encoder-calibrate``, applied first.
     progress : callable, optional
         ``progress(stage, iteration, cost)`` after every Gauss-Newton step.
 
@@ -373,40 +512,19 @@ def identify(
     ConvergenceError
         The selected candidate's own fit did not converge.
     """
-    from planetias.estimation import IdentificationSettings, Identifier, MeasuredIAS
-    from planetias.estimation.solve import GaussNewtonSettings
-    from planetias.scenarios.pulse_pipeline import process_pulses
-    from planetias.scenarios.recording_checks import check_metadata
-
-    scenario = load_scenario(scenario)
-    data = _room_recording(recording)
-    spr = _settled_ppr(data, ppr, scenario)
-    if isinstance(max_iterations, bool) or int(max_iterations) != max_iterations:
-        raise ValueError(f"max_iterations={max_iterations!r} must be an integer >= 1")
-    if max_iterations < 1:
-        raise ValueError(f"max_iterations={max_iterations!r} must be an integer >= 1")
-    if first_line is not None and first_line < 0:
-        raise ValueError(f"first_line={first_line!r} must be a line index >= 0")
-    kwargs: dict[str, Any] = {
-        "mode": mode,
-        "criterion": criterion,
-        "solver": GaussNewtonSettings(max_iterations=int(max_iterations)),
-    }
-    if nuisance is not None:
-        kwargs["nuisance"] = tuple(nuisance)
-    settings = IdentificationSettings(**kwargs)
-    check_metadata(data, scenario)
-    processed = process_pulses(data, spr, repair=repair, min_pulses=3)
-    first = first_line
-    if first is None:
-        first = int(data.metadata.get("first_pulse_line", 1))
-    speed = np.asarray(processed.ias.speed)
-    measured = MeasuredIAS(speed, first + 1 + np.arange(speed.size), spr, data.source)
-    identifier = Identifier(scenario.parameters, scenario.simulation, spr, settings)
-    log.info("identifying %s: %d IAS samples, mode %s", data.source, speed.size, mode)
-    result = identifier.identify(measured, progress=progress)
-    document = identification_document(result, data.source, scenario.name)
-    return Identification(document["verdict"], document, result, spr)
+    settings = identification_settings(
+        mode=mode, criterion=criterion, nuisance=nuisance, max_iterations=max_iterations
+    )
+    prepared = prepare_identification(
+        recording,
+        scenario,
+        ppr=ppr,
+        channel=channel,
+        repair=repair,
+        encoder=encoder,
+        first_line=first_line,
+    )
+    return fit_prepared(prepared, settings=settings, progress=progress)
 
 
 def compare(scenario, variants: Sequence[str] | None = None, *, quiet: bool = True) -> Comparison:

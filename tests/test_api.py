@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import planetias
-from planetias.scenarios.cli import main
+from planetias.cli import main
 
 SHORT = ["simulation.carrier_revolutions=3"]
 

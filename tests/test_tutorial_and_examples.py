@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = ROOT / "docs" / "tutorial-torque-balance.md"

@@ -17,6 +17,7 @@ import math
 import numpy as np
 import pytest
 
+from planetias import cli
 from planetias.diagnostics import add_encoder_artefacts
 from planetias.estimation import (
     INCONCLUSIVE,
@@ -27,7 +28,6 @@ from planetias.estimation import (
 )
 from planetias.model.dynamics import PlanetaryModel
 from planetias.model.encoder_edges import ideal_edge_times
-from planetias.scenarios import cli
 from planetias.scenarios.loader import load_scenario
 
 PPR = 2500

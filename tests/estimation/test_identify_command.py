@@ -13,9 +13,9 @@ import math
 
 import pytest
 
+from planetias import cli
 from planetias.estimation import ideal_pulse_times
 from planetias.model.dynamics import PlanetaryModel
-from planetias.scenarios import cli
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recording_io import simulated_recording, write_recording
 

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planetias.commands.support import CommandFailed
 from planetias.scenarios import atomic, cli
 from planetias.scenarios.atomic import atomic_output_dir, atomic_write_files
-from planetias.scenarios.command_support import CommandFailed
 from planetias.scenarios.feasibility import check_record_memory
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recording_io import Recording, write_recording
@@ -285,7 +285,7 @@ def test_the_same_out_mistake_has_the_same_code_in_run_and_record(tmp_path, caps
 def test_an_error_after_ctrl_c_is_an_interrupt(error, monkeypatch, capsys, tmp_path):
     """CasADi turns a SIGINT inside SUNDIALS into a RuntimeError ('solver failed'), which the
     simulation may wrap again: whatever follows a Ctrl-C is reported as the interrupt."""
-    from planetias.scenarios import commands_simulate
+    from planetias.commands import simulate as commands_simulate
 
     def solver(scenario, quiet, floquet=True):
         with atomic_output_dir(tmp_path / "out") as out:
@@ -306,7 +306,8 @@ def test_an_error_after_ctrl_c_is_an_interrupt(error, monkeypatch, capsys, tmp_p
 def test_sigterm_exits_143_and_cleans_up(tmp_path):
     script = (
         "import os, signal, sys, time\n"
-        "from planetias.scenarios import cli, commands_simulate\n"
+        "from planetias import cli\n"
+        "from planetias.commands import simulate as commands_simulate\n"
         "def simulate(scenario, quiet, floquet=True):\n"
         "    os.kill(os.getpid(), signal.SIGTERM)\n"
         "    time.sleep(5)\n"
@@ -326,7 +327,7 @@ def test_ctrl_c_during_an_integration_exits_130(tmp_path):
     out = tmp_path / "run"
     # a transient over 40 revolutions integrates the whole record: about 19 s on an idle
     # machine (a periodic run integrates one period and was over before the signal came)
-    command = [sys.executable, "-m", "planetias.scenarios.cli", "run", "paper/sun_fault", "-q"]
+    command = [sys.executable, "-m", "planetias.cli", "run", "paper/sun_fault", "-q"]
     command += ["--set", "simulation.steady_state=transient"]
     command += ["--set", "simulation.carrier_revolutions=40"]
     process = subprocess.Popen([*command, "--out", str(out)], stderr=subprocess.PIPE, text=True)

@@ -12,11 +12,11 @@ import textwrap
 
 import pytest
 
+from planetias.batch_task import recording_tasks
+from planetias.cli import main
 from planetias.scenarios.batch_engine import run_tasks
 from planetias.scenarios.batch_manifest import ManifestError, items_from_recordings, read_manifest
 from planetias.scenarios.batch_table import read_table
-from planetias.scenarios.batch_task import recording_tasks
-from planetias.scenarios.cli import main
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +172,7 @@ def test_batch_without_the_fleet_extra_says_what_to_install(tmp_path, recordings
         import sys
         for name in ("dask", "distributed", "pyarrow"):
             sys.modules[name] = None  # not installed
-        from planetias.scenarios.cli import main
+        from planetias.cli import main
         assert main(["scenario", "paper/healthy", "-q"]) == 0  # the core commands still work
         sys.exit(main(["batch", {str(recordings["healthy"])!r}, "--scenario",
                        "paper/healthy", "--out", {str(tmp_path / "out")!r}]))

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from planetias.cli import main
 from planetias.diagnostics import analysis_length
 from planetias.model.orders import characteristic_orders
-from planetias.scenarios.cli import main
 from planetias.scenarios.pulse_pipeline import minimum_pulses
 from planetias.scenarios.recording_io import Recording, read_recording, write_recording
 

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from planetias.scenarios import cli
-from planetias.scenarios.commands_compare import _check_sweep, _parse_sweep
+from planetias import cli
+from planetias.commands.compare import _check_sweep, _parse_sweep
 from planetias.scenarios.loader import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

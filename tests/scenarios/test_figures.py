@@ -101,7 +101,7 @@ def test_single_panel_figures_draw_into_given_axes():
 
 
 def test_stiffness_text_gives_every_number_its_unit():
-    from planetias.scenarios.commands_stiffness import _with_units
+    from planetias.commands.stiffness import _with_units
 
     shown = _with_units(
         {
@@ -119,7 +119,7 @@ def test_stiffness_text_gives_every_number_its_unit():
 
 
 def test_the_command_line_chooses_a_display_free_backend(monkeypatch, capsys):
-    from planetias.scenarios.cli import main
+    from planetias.cli import main
 
     monkeypatch.delenv("MPLBACKEND", raising=False)
     assert main(["--version"]) == 0

@@ -29,7 +29,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from planetias.scenarios import cli
+from planetias import cli
 from planetias.scenarios.loader import shipped_scenarios
 from planetias.scenarios.schema import KEYS, SECTIONS
 

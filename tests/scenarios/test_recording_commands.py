@@ -9,8 +9,8 @@ import types
 import numpy as np
 import pytest
 
+from planetias.cli import main
 from planetias.diagnostics import ias_from_pulse_times, order_spectrum
-from planetias.scenarios.cli import main
 from planetias.scenarios.recording_io import Recording, read_recording, write_recording
 
 CARRIER_SPEED = 900 * 2 * math.pi / 60 / 5  # [rad/s] Table 1 at 900 r/min

@@ -31,7 +31,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 from planetias.scenarios.recording import Recording
 from planetias.scenarios.recording_io import read_recording
 from planetias.scenarios.write_formats import SampledForm, recording_bytes, sampled_form

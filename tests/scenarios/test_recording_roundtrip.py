@@ -10,8 +10,8 @@ import types
 import numpy as np
 import pytest
 
+from planetias.cli import main
 from planetias.diagnostics import estimate_line_spacing_error
-from planetias.scenarios.cli import main
 from planetias.scenarios.recording import Recording
 from planetias.scenarios.recording_io import read_recording
 from planetias.scenarios.write_formats import recording_bytes, sampled_form

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 
 SHORT = ["--set", "simulation.carrier_revolutions=0.25"]
 

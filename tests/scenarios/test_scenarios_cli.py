@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from planetias.scenarios import cli
-from planetias.scenarios.command_support import (
+from planetias import cli
+from planetias.commands.support import (
     CommandFailed,
     add_command,
     jsonable,
@@ -29,8 +29,9 @@ def run(capsys, *argv: str) -> tuple[int, str, str]:
 
 def test_command_modules_are_discovered():
     names = cli.command_modules()
-    for module in ("commands_orders", "commands_scenario", "commands_stiffness"):
-        assert f"planetias.scenarios.{module}" in names
+    for module in ("orders", "scenario", "stiffness", "diagnose", "identify"):
+        assert f"planetias.commands.{module}" in names
+    assert "planetias.commands.support" not in names
     assert names == sorted(names)
 
 
@@ -111,9 +112,7 @@ def test_console_script_in_a_subprocess(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("schema_version: 1\ngearset: {teeth: {sun: -3}}\n", encoding="utf-8")
     script = Path(sys.executable).with_name("planetias")  # the console script, if installed
-    command = (
-        [str(script)] if script.is_file() else [sys.executable, "-m", "planetias.scenarios.cli"]
-    )
+    command = [str(script)] if script.is_file() else [sys.executable, "-m", "planetias.cli"]
     done = subprocess.run(
         [*command, "orders", str(bad)], capture_output=True, text=True, timeout=60
     )
@@ -126,7 +125,7 @@ def test_console_script_in_a_subprocess(tmp_path):
 
 def test_importing_the_cli_is_cheap_and_has_no_side_effects():
     code = (
-        "import sys; import planetias.scenarios.cli; "
+        "import sys; import planetias.cli; "
         "print([m for m in ('numpy', 'scipy', 'casadi', 'matplotlib') if m in sys.modules]); "
         "import planetias.scenarios.loader; "
         "print([m for m in ('matplotlib',) if m in sys.modules])"

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 from planetias.scenarios.errors import ScenarioError
 from planetias.scenarios.loader import SCENARIO_DIR, load_scenario, scenario_from_dict
 from planetias.scenarios.yamlio import load_yaml_file

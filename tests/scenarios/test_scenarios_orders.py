@@ -7,8 +7,8 @@ from fractions import Fraction
 
 import pytest
 
+from planetias.cli import main
 from planetias.model.orders import ORDER_KEYS
-from planetias.scenarios.cli import main
 
 TABLE_2 = {  # the paper's Table 2: (carrier reference, sun reference)
     "carrier": (1, 0.2),

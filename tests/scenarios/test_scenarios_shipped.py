@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 from planetias.scenarios.errors import ScenarioError
 from planetias.scenarios.loader import (
     SCENARIO_DIR,

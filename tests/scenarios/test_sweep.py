@@ -6,7 +6,7 @@ import csv
 
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 from planetias.scenarios.sweep_grid import GridError, grid_points, parse_grid, point_name
 
 

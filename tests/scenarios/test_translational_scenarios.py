@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 
 TRANSLATIONAL = [
     "--set",

@@ -5,8 +5,8 @@ from __future__ import annotations
 import csv
 import io
 
+from planetias.cli import main
 from planetias.scenarios.batch_table import COLUMNS, write_tables
-from planetias.scenarios.cli import main
 
 
 def _row(name, gearbox, time, verdict, loss=None, depth=None, status="ok"):

@@ -19,7 +19,18 @@ import math
 import sys
 from typing import Any
 
-from .command_support import (
+from planetias.scenarios.pulse_pipeline import (
+    ProcessedPulses,
+    gear_protected_orders,
+    minimum_pulses,
+    noise_of,
+    process_pulses,
+    read_with_ppr,
+    report_summary,
+    scenario_orders,
+)
+
+from .support import (
     CommandFailed,
     UsageError,
     add_command,
@@ -29,16 +40,6 @@ from .command_support import (
     load_from_args,
     positive_int,
     scenario_inputs,
-)
-from .pulse_pipeline import (
-    ProcessedPulses,
-    gear_protected_orders,
-    minimum_pulses,
-    noise_of,
-    process_pulses,
-    read_with_ppr,
-    report_summary,
-    scenario_orders,
 )
 
 __all__ = ["add_pulse_options", "register", "say_report"]
@@ -200,11 +201,10 @@ def say_report(processed: ProcessedPulses, quiet: bool) -> None:
 def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
     from planetias.model.simulation import SimulationError
-
-    from .atomic import atomic_write_files
-    from .recorder import record_scenario
-    from .recording_io import format_of, recording_bytes
-    from .write_formats import FORMAT_NAMES
+    from planetias.scenarios.atomic import atomic_write_files
+    from planetias.scenarios.recorder import record_scenario
+    from planetias.scenarios.recording_io import format_of, recording_bytes
+    from planetias.scenarios.write_formats import FORMAT_NAMES
 
     out = check_output_file(args.out, inputs=scenario_inputs(args))
     fmt = FORMAT_NAMES[args.format] if args.format else format_of(out)
@@ -255,7 +255,7 @@ def record_command(args) -> int:
 def _protect_orders(args, ppr: int) -> tuple[list[float], Any]:
     scenario = None
     if args.scenario:
-        from .loader import load_scenario
+        from planetias.scenarios.loader import load_scenario
 
         scenario = load_scenario(args.scenario)
     if args.protect_orders is not None:
@@ -329,8 +329,8 @@ def ias_bytes(processed: ProcessedPulses, fmt: str, report: dict) -> bytes:
 
 def ias_command(args) -> int:
     """Recording -> checked pulse train -> IAS file."""
-    from .atomic import atomic_write_bytes
-    from .progress import step
+    from planetias.scenarios.atomic import atomic_write_bytes
+    from planetias.scenarios.progress import step
 
     out = check_output_file(args.out, inputs=[args.recording, args.scenario])
     fmt = {".npz": "npz", ".csv": "csv"}.get(out.suffix.lower())

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .command_support import add_command, emit_json, load_from_args
+from .support import add_command, emit_json, load_from_args
 
 __all__ = ["orders_report", "register"]
 

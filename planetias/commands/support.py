@@ -1,7 +1,7 @@
 """What every ``planetias`` subcommand shares: its options, scenario loading, output, errors.
 
 A command module (``scenarios/commands_<topic>.py``) defines ``register(subparsers)`` and
-calls :func:`add_command` there; see :mod:`planetias.scenarios.cli`.
+calls :func:`add_command` there; see :mod:`planetias.cli`.
 """
 
 from __future__ import annotations
@@ -136,7 +136,7 @@ def add_overrides_option(
 
 def load_from_args(args: argparse.Namespace) -> Any:
     """Load ``args.scenario`` with ``args.overrides`` (a :class:`Scenario`)."""
-    from .loader import load_scenario
+    from planetias.scenarios.loader import load_scenario
 
     return load_scenario(args.scenario, overrides=getattr(args, "overrides", ()))
 
@@ -197,8 +197,8 @@ def non_negative_int(text: str) -> int:
 
 def scenario_inputs(args: argparse.Namespace) -> list[str]:
     """The files a command reads: its scenario (resolved if shipped) and recording."""
-    from .errors import ScenarioError
-    from .loader import resolve_scenario
+    from planetias.scenarios.errors import ScenarioError
+    from planetias.scenarios.loader import resolve_scenario
 
     inputs = []
     for name in ("scenario", "recording"):

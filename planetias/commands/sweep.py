@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .command_support import (
+from .support import (
     CommandFailed,
     UsageError,
     add_command,
@@ -64,9 +64,10 @@ def register(subparsers: Any) -> None:
 
 def sweep_command(args) -> int:
     """Check the grid, run the points, write the table and the figure."""
-    from .batch_engine import FLEET_HINT, missing_fleet, run_tasks
-    from .command_support import check_output_dir, scenario_inputs
-    from .sweep_grid import GridError, grid_points, parse_grid
+    from planetias.scenarios.batch_engine import FLEET_HINT, missing_fleet, run_tasks
+    from planetias.scenarios.sweep_grid import GridError, grid_points, parse_grid
+
+    from .support import check_output_dir, scenario_inputs
 
     missing = missing_fleet(need_dask=bool(args.workers or args.scheduler))
     if missing:
@@ -79,7 +80,7 @@ def sweep_command(args) -> int:
         raise UsageError(str(error)) from None
     load_from_args(args)  # the scenario and --set checked before any work
     spec = str(Path(args.scenario).resolve()) if Path(args.scenario).is_file() else args.scenario
-    from .sweep_task import sweep_row, sweep_tasks
+    from planetias.sweep_task import sweep_row, sweep_tasks
 
     tasks, columns = sweep_tasks(spec, tuple(args.overrides), points, args.seed)
     docs = run_tasks(
@@ -91,7 +92,7 @@ def sweep_command(args) -> int:
         label="sweep",
         table=(sweep_row, columns),
     )
-    from .sweep_figures import sweep_figure
+    from planetias.scenarios.sweep_figures import sweep_figure
 
     rows = [sweep_row(d) for d in docs]
     figure = sweep_figure(rows, [k for k, _ in grids], out / "sweep.png")

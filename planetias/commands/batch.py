@@ -20,7 +20,7 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from .command_support import (
+from .support import (
     CommandFailed,
     UsageError,
     add_command,
@@ -72,9 +72,14 @@ def register(subparsers: Any) -> None:
 
 def batch_command(args) -> int:
     """Check the inputs, run the tasks, write the table and the figure."""
-    from .batch_engine import FLEET_HINT, missing_fleet, run_tasks
-    from .batch_manifest import ManifestError, items_from_recordings, read_manifest
-    from .command_support import check_output_dir
+    from planetias.scenarios.batch_engine import FLEET_HINT, missing_fleet, run_tasks
+    from planetias.scenarios.batch_manifest import (
+        ManifestError,
+        items_from_recordings,
+        read_manifest,
+    )
+
+    from .support import check_output_dir
 
     if bool(args.recordings) == bool(args.manifest):
         raise UsageError("give recordings or --manifest FILE.csv (one of the two)")
@@ -90,12 +95,12 @@ def batch_command(args) -> int:
             items = items_from_recordings(args.recordings, args.scenario, args.overrides)
     except ManifestError as error:
         raise UsageError(str(error)) from None
-    from .batch_task import recording_tasks
+    from planetias.batch_task import recording_tasks
 
     tasks = recording_tasks(items, args.diagnose_only, args.workers)
     docs = run_tasks(tasks, out, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
-    from .batch_figures import batch_figure
-    from .batch_table import row_from_document
+    from planetias.scenarios.batch_figures import batch_figure
+    from planetias.scenarios.batch_table import row_from_document
 
     rows = [row_from_document(d) for d in docs]
     batch_figure(rows, out / "summary.png")

@@ -1,12 +1,11 @@
 """One recording of a batch: the ``diagnose`` chain and, unless told not to, ``identify``.
 
-:func:`recording_task` runs in a Dask worker (or in the calling process) and goes the way the
-two commands go: :func:`~.commands_recording.read_for_command` and
-:func:`~.commands_recording.process_pulses` (the pulse-train check), the metadata and
-gear-order checks of :mod:`.recording_checks`, :func:`~.commands_diagnose.diagnose_ias` (the
-paper's chain and its verdict), then :class:`~planetias.estimation.Identifier` and
-:func:`~.commands_identify.summary_document` (the fit and its estimates). Whatever goes wrong
-raises, with its one-line message; :mod:`.batch_engine` turns that into an error row.
+:func:`recording_task` runs in a Dask worker (or in the calling process) and calls the public
+API as the two commands do: :func:`planetias.read_recording`, :func:`planetias.diagnose` (the
+pulse-train check, the paper's chain and its verdict), then the identification's two steps
+(:func:`planetias.api.prepare_identification`, :func:`planetias.api.fit_prepared`). Whatever
+goes wrong raises, with its one-line message; :mod:`planetias.scenarios.batch_engine` turns
+that into an error row.
 
 A worker keeps the identifiers it built (one per scenario, overrides and PPR), so the model of
 a gear set is built once per worker, and its compiled integrator is loaded from the compiled
@@ -18,7 +17,7 @@ from __future__ import annotations
 import math
 import os
 
-from .batch_manifest import BatchItem
+from planetias.scenarios.batch_manifest import BatchItem
 
 __all__ = ["TASK_VERSION", "recording_task", "recording_tasks", "task_threads"]
 
@@ -44,7 +43,9 @@ def _identifier(scenario, item: BatchItem, ppr: int, threads: int):
 
 
 def _finite(value):
-    return None if value is None or not math.isfinite(value) else float(value)
+    if value is None or isinstance(value, str):
+        return None
+    return float(value) if math.isfinite(value) else None
 
 
 def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 1) -> dict:
@@ -70,57 +71,31 @@ def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 
     Exception
         Any failure (bad file, too few pulses, a refused or unconverged fit), one line.
     """
-    import numpy as np
-
-    from .commands_diagnose import diagnose_ias
-    from .commands_identify import summary_document
-    from .commands_recording import (
-        minimum_pulses,
-        process_pulses,
-        read_for_command,
-        scenario_orders,
-    )
-    from .jsondata import jsonable
-    from .loader import load_scenario
-    from .recording_checks import check_metadata, check_orders
+    import planetias
+    from planetias.api import fit_prepared, prepare_identification
+    from planetias.scenarios.loader import load_scenario
 
     scenario = load_scenario(item.scenario, overrides=item.overrides)
-    recording, ppr = read_for_command(item.recording, None, scenario.encoder.ppr)
-    notes = check_metadata(recording, scenario)
-    orders = scenario_orders(scenario)
-    need, why = minimum_pulses(orders, ppr)
-    processed = process_pulses(recording, ppr, min_pulses=need, min_pulses_reason=why)
-    speed = np.asarray(processed.ias.speed)
-    diagnosis = diagnose_ias(speed, ppr, orders, uncorrected=processed.uncorrected_speed())
-    verdict, reason = diagnosis.verdict.label, diagnosis.verdict.reason
-    g = scenario.gearset
-    if speed.size / ppr * g.ring_teeth / g.sun_teeth >= 4.0:
-        check = check_orders(speed, scenario, ppr)
-        if check.consistent is False:
-            verdict, reason = "inconclusive", f"the recording does not match: {check.reason}"
-    a = diagnosis.analysis
+    recording = planetias.read_recording(item.recording)
+    doc = planetias.diagnose(recording, scenario).to_dict()
     out = {
         "diagnosis": {
-            "verdict": verdict,
-            "reason": reason,
-            "kurtosis_raw": _finite(float(a.kurtosis_raw)),
-            "kurtosis_reconstructed": _finite(float(a.kurtosis_reconstructed)),
-            "ser": [_finite(float(s)) for s in a.ser.values],
-            "indicators": jsonable(diagnosis.indicators),
-            "revolutions_used": diagnosis.n_used / ppr,
-            "caveats": [*processed.warnings, *notes],
+            "verdict": doc["verdict"],
+            "reason": doc["verdict_reason"],
+            "kurtosis_raw": _finite(doc["kurtosis_raw"]),
+            "kurtosis_reconstructed": _finite(doc["kurtosis_reconstructed"]),
+            "ser": [_finite(v) for v in doc["ser"]],
+            "indicators": doc["indicators"],
+            "revolutions_used": doc["revolutions_used"],
+            "caveats": [*doc["caveats"], *doc["notes"]],
         },
         "identification": None,
     }
     if diagnose_only:
         return out
-    from planetias.estimation import MeasuredIAS
-
-    identifier = _identifier(scenario, item, ppr, threads)
-    first = int(recording.metadata.get("first_pulse_line", 1))
-    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source)
-    result = identifier.identify(data)
-    out["identification"] = jsonable(summary_document(result, recording.source, scenario.name))
+    prepared = prepare_identification(recording, scenario)
+    identifier = _identifier(scenario, item, prepared.ppr, threads)
+    out["identification"] = fit_prepared(prepared, identifier).to_dict()
     return out
 
 
@@ -129,8 +104,8 @@ TASK_VERSION = 1
 
 
 def _scenario_hash(spec: str) -> str:
-    from .batch_engine import file_hash
-    from .loader import resolve_scenario
+    from planetias.scenarios.batch_engine import file_hash
+    from planetias.scenarios.loader import resolve_scenario
 
     return file_hash(resolve_scenario(spec)[0])
 
@@ -145,7 +120,7 @@ def recording_tasks(items, diagnose_only: bool, workers: int) -> list:
     """
     from pathlib import Path
 
-    from .batch_engine import Task, file_hash, text_hash
+    from planetias.scenarios.batch_engine import Task, file_hash, text_hash
 
     threads = task_threads(workers)
     scenario_hashes = {spec: _scenario_hash(spec) for spec in {i.scenario for i in items}}

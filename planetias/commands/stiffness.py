@@ -19,7 +19,7 @@ import argparse
 import importlib
 from typing import Any
 
-from .command_support import (
+from .support import (
     CommandFailed,
     add_command,
     check_output_dir,
@@ -62,8 +62,8 @@ def _import(name: str, needed_for: str) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Compute and print (and with ``--out`` write) the stiffness summary."""
-    from .atomic import atomic_output_dir
-    from .progress import step
+    from planetias.scenarios.atomic import atomic_output_dir
+    from planetias.scenarios.progress import step
 
     if args.out is not None:
         check_output_dir(args.out, scenario_inputs(args))
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.out:
         figures = _import(FIGURES, "planetias stiffness --out")
-        from .figure_io import save_figure
+        from planetias.scenarios.figure_io import save_figure
 
         draw = getattr(figures, "stiffness_figures", None)
         if draw is None:
@@ -148,6 +148,6 @@ def _with_units(summary: dict[str, Any], fit_error: bool = False) -> dict[str, A
 
 
 def _plain(report: dict[str, Any]) -> Any:
-    from .command_support import jsonable
+    from .support import jsonable
 
     return jsonable(report)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .command_support import add_command, emit_json, format_mapping, load_from_args
+from .support import add_command, emit_json, format_mapping, load_from_args
 
 __all__ = ["register", "scenario_report"]
 
@@ -41,7 +41,7 @@ def register(subparsers: Any) -> None:
 
 def scenario_report(scenario: Any) -> dict[str, Any]:
     """A scenario as plain data: identity, derived quantities, SI values, the document."""
-    from .derived import derived_quantities, si_parameters
+    from planetias.scenarios.derived import derived_quantities, si_parameters
 
     return {
         "name": scenario.name,
@@ -74,7 +74,7 @@ def run_scenario(args: argparse.Namespace) -> int:
 
 def run_keys(args: argparse.Namespace) -> int:
     """Print the schema's keys."""
-    from .schema import describe_keys
+    from planetias.scenarios.schema import describe_keys
 
     rows = describe_keys()
     if args.json:
@@ -88,8 +88,8 @@ def run_keys(args: argparse.Namespace) -> int:
 
 def run_list(args: argparse.Namespace) -> int:
     """Print the shipped scenarios and their descriptions."""
-    from .loader import shipped_scenarios
-    from .yamlio import load_yaml_file
+    from planetias.scenarios.loader import shipped_scenarios
+    from planetias.scenarios.yamlio import load_yaml_file
 
     entries = []
     for name, path in shipped_scenarios().items():

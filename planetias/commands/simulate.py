@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from .command_support import (
+from .support import (
     CommandFailed,
     add_command,
     check_output_dir,
@@ -43,8 +43,7 @@ def register(subparsers) -> None:
 
 def _simulate(scenario, quiet: bool, floquet: bool = True):
     from planetias.model.simulation import SimulationError, UnstableOrbitError
-
-    from .simulation_report import simulate_scenario
+    from planetias.scenarios.simulation_report import simulate_scenario
 
     try:
         return simulate_scenario(scenario, quiet=quiet, floquet=floquet)
@@ -56,9 +55,9 @@ def _simulate(scenario, quiet: bool, floquet: bool = True):
 
 def run_command(args) -> int:
     """Simulate and write the results atomically."""
-    from .atomic import atomic_output_dir
-    from .figure_io import save_figure
-    from .simulation_report import carrier_ias_figure, ias_arrays, summary
+    from planetias.scenarios.atomic import atomic_output_dir
+    from planetias.scenarios.figure_io import save_figure
+    from planetias.scenarios.simulation_report import carrier_ias_figure, ias_arrays, summary
 
     check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
@@ -99,8 +98,7 @@ def modes_command(args) -> int:
 
     from planetias.model.modes import modal_analysis
     from planetias.model.simulation import SimulationError, UnstableOrbitError
-
-    from .simulation_report import build_model
+    from planetias.scenarios.simulation_report import build_model
 
     scenario = load_from_args(args)
     model, simulator = build_model(scenario)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .command_support import UsageError, add_command, emit_json
+from .support import UsageError, add_command, emit_json
 
 __all__ = ["register"]
 
@@ -37,10 +37,10 @@ def register(subparsers: Any) -> None:
 
 def trend_command(args) -> int:
     """Read the table, flag the changes, write the trend table and figure."""
-    from .atomic import atomic_write_text
-    from .batch_figures import trend_figure
-    from .batch_table import read_table
-    from .batch_trend import gearbox_trends, trend_changes, trend_csv
+    from planetias.scenarios.atomic import atomic_write_text
+    from planetias.scenarios.batch_figures import trend_figure
+    from planetias.scenarios.batch_table import read_table
+    from planetias.scenarios.batch_trend import gearbox_trends, trend_changes, trend_csv
 
     folder = Path(args.folder)
     table = folder / "results.csv"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .command_support import (
+from .support import (
     UsageError,
     add_command,
     check_output_dir,
@@ -45,9 +45,9 @@ def register(subparsers) -> None:
 def _parse_sweep(text: str):
     import math
 
-    from .errors import ScenarioError
-    from .schema import Key
-    from .validation import lookup
+    from planetias.scenarios.errors import ScenarioError
+    from planetias.scenarios.schema import Key
+    from planetias.scenarios.validation import lookup
 
     if "=" not in text:
         raise UsageError(f"--sweep {text!r} is not KEY=V1,V2,...")
@@ -99,10 +99,9 @@ def _table(results) -> str:
 def compare_command(args) -> int:
     """Run every requested torque balance and write table, figures and JSON."""
     from planetias.model.orders import characteristic_orders
-
-    from .atomic import atomic_output_dir
-    from .figure_io import save_figure
-    from .torque_balance_comparison import (
+    from planetias.scenarios.atomic import atomic_output_dir
+    from planetias.scenarios.figure_io import save_figure
+    from planetias.scenarios.torque_balance_comparison import (
         compare_variants,
         comparison_figure,
         pin_stiffness_sweep,

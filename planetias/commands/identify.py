@@ -1,7 +1,7 @@
 """``planetias identify RECORDING --scenario SCENARIO``: fit the model, select the condition.
 
 The recording becomes the carrier IAS after the pulse-train check of
-:func:`~planetias.scenarios.commands_recording.process_pulses`; the scenario supplies the gear
+:func:`~planetias.commands.recording.process_pulses`; the scenario supplies the gear
 set, shafts, damping and operating point (its ``condition`` section is ignored: every fit
 starts healthy and the recording decides). :class:`~planetias.estimation.Identifier` fits the
 healthy, localized-fault, eccentricity and both models and selects one by BIC; the estimates
@@ -26,7 +26,8 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from .command_support import (
+from .recording import add_pulse_options, say_report
+from .support import (
     CommandFailed,
     add_command,
     add_overrides_option,
@@ -34,11 +35,11 @@ from .command_support import (
     jsonable,
     load_from_args,
 )
-from .commands_recording import add_pulse_options, noise_report, say_report
-from .pulse_pipeline import gear_protected_orders, process_pulses, read_with_ppr
-from .recording_checks import check_metadata
 
-__all__ = ["register", "summary_document"]
+__all__ = ["register"]
+
+#: The candidates the identification fits (the progress counts them).
+CANDIDATES = ("healthy", "localized fault", "eccentricity", "both")
 
 
 def register(subparsers: Any) -> None:
@@ -102,38 +103,6 @@ def register(subparsers: Any) -> None:
     )
 
 
-def _settings(args):
-    from planetias.estimation import IdentificationSettings
-    from planetias.estimation.solve import GaussNewtonSettings
-
-    kwargs = {
-        "mode": args.mode,
-        "criterion": args.criterion,
-        "solver": GaussNewtonSettings(max_iterations=args.max_iterations),
-    }
-    if args.nuisance:
-        kwargs["nuisance"] = tuple(n.strip() for n in args.nuisance.split(",") if n.strip())
-    return IdentificationSettings(**kwargs)
-
-
-def summary_document(result, recording_source: str, scenario_name: str) -> dict:
-    """``identification.json``: the result's summary with where it came from."""
-    out = result.summary()
-    tooth = out.pop("fault_tooth")
-    out = {
-        "recording": recording_source,
-        "scenario": scenario_name,
-        "verdict": out.pop("verdict"),
-        "tooth_stiffness_loss": out.pop("tooth_stiffness_loss"),
-        "eccentricity_depth": out.pop("eccentricity_depth"),
-        "eccentricity_phase_deg": out.pop("eccentricity_phase_deg"),
-        "fault_tooth": tooth["value"] if tooth["value"] is None else int(tooth["value"]),
-        "fault_tooth_detail": tooth,
-        **out,
-    }
-    return out
-
-
 def _say(doc: dict) -> None:
     def fmt(entry):
         if entry["value"] is None:
@@ -195,9 +164,9 @@ def _quality_outputs(args, error, data, identifier_lines):
     if args.json:
         emit_json(doc)
     if args.out:
-        from .atomic import atomic_output_dir
-        from .figure_io import save_figure
-        from .identify_figures import quality_figure
+        from planetias.scenarios.atomic import atomic_output_dir
+        from planetias.scenarios.figure_io import save_figure
+        from planetias.scenarios.identify_figures import quality_figure
 
         average = None
         if quality is not None and data.size >= identifier_lines:
@@ -210,97 +179,86 @@ def _quality_outputs(args, error, data, identifier_lines):
 
 
 def identify_command(args) -> int:
-    """Read, check, identify; print and write the result."""
-    import numpy as np
-
-    from planetias.estimation import ConvergenceError, Identifier, MeasuredIAS, RecordingError
+    """Read, check, identify (:func:`planetias.api.prepare_identification`,
+    :func:`planetias.api.fit_prepared`); print and write the result."""
+    from planetias.api import fit_prepared, identification_settings, prepare_identification
+    from planetias.estimation import ConvergenceError, Identifier, RecordingError
     from planetias.model.simulation import SimulationError
+    from planetias.scenarios.progress import Progress, step
 
-    from .command_support import UsageError, check_output_dir, scenario_inputs
-    from .progress import Progress, step
+    from .support import UsageError, check_output_dir, scenario_inputs
 
     if args.out is not None:  # every option checked before any work; '' refused
         check_output_dir(args.out, scenario_inputs(args))
-    if args.nuisance is not None and not [n for n in args.nuisance.split(",") if n.strip()]:
-        raise UsageError(f"--nuisance {args.nuisance!r}: give comma-separated unknowns")
+    nuisance = None
+    if args.nuisance is not None:
+        nuisance = [n.strip() for n in args.nuisance.split(",") if n.strip()]
+        if not nuisance:
+            raise UsageError(f"--nuisance {args.nuisance!r}: give comma-separated unknowns")
     if args.first_line is not None and args.first_line < 0:
         raise UsageError(f"--first-line {args.first_line} must be a line index >= 0")
     if args.max_iterations < 1:
         raise UsageError(f"--max-iterations {args.max_iterations} must be >= 1")
     scenario = load_from_args(args)
-    settings = _settings(args)
-    recording, ppr = read_with_ppr(args.recording, args.ppr, scenario.encoder.ppr, args.channel)
-    notes = check_metadata(recording, scenario)
-    processed = process_pulses(
-        recording,
-        ppr,
+    settings = identification_settings(
+        mode=args.mode,
+        criterion=args.criterion,
+        nuisance=nuisance,
+        max_iterations=args.max_iterations,
+    )
+    prepared = prepare_identification(
+        args.recording,
+        scenario,
+        ppr=args.ppr,
+        channel=args.channel,
         repair=args.repair,
-        min_pulses=3,
         encoder=args.encoder,
         first_line=args.first_line,
-        protect_orders=gear_protected_orders(scenario, ppr),
     )
-    say_report(processed, args.quiet or args.json)
-    for note in notes:
-        print(f"planetias: note: {recording.source}: {note}", file=sys.stderr)
-    first = args.first_line
-    if first is None:
-        first = int(recording.metadata.get("first_pulse_line", 1))
-    speed = np.asarray(processed.ias.speed)
-    noise = noise_report(processed, gear_protected_orders(scenario, ppr), quiet=True, full=True)
-    data = MeasuredIAS(speed, first + 1 + np.arange(speed.size), ppr, recording.source, noise)
+    source = prepared.measured.source
+    say_report(prepared.processed, args.quiet or args.json)
+    for note in prepared.notes:
+        print(f"planetias: note: {source}: {note}", file=sys.stderr)
     with step("building the model", quiet=args.quiet):
         try:
-            identifier = Identifier(scenario.parameters, scenario.simulation, ppr, settings)
+            identifier = Identifier(
+                scenario.parameters, scenario.simulation, prepared.ppr, settings
+            )
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
-    with Progress(None, "identifying", quiet=args.quiet) as bar:
+    with Progress(len(CANDIDATES), "identifying", quiet=args.quiet) as bar:
+        stages: list[str] = []
 
         def progress(stage, iteration, cost):
-            bar.label = f"identifying: {stage}"
-            bar.update()
+            if stage not in stages:
+                if stages:
+                    bar.update()  # the previous candidate's fit is done
+                stages.append(stage)
+            bar.label = f"identifying: {stage} fit, iteration {iteration}"
 
         try:
-            result = identifier.identify(data, progress=progress)
+            fit = fit_prepared(prepared, identifier, progress=progress)
         except RecordingError as error:
-            _quality_outputs(args, error, data, identifier.lines)
+            _quality_outputs(args, error, prepared.measured, identifier.lines)
             raise
         except ConvergenceError as error:
-            doc = {
-                "identified": False,
-                "converged": False,
-                "reason": str(error),
-                "candidate": error.fit.candidate,
-                "last_iterate": error.fit.last_iterate(),
-                "message": error.fit.message,
-            }
-            if args.json:
-                emit_json(doc)
-            if args.out:
-                from .atomic import atomic_output_dir
-
-                with atomic_output_dir(args.out) as out:
-                    out.write_json("identification.json", doc)
-            raise CommandFailed(
-                f"{error} (last iterate of the {error.fit.candidate} fit, not an estimate: "
-                f"{error.fit.last_iterate()})"
-            ) from None
+            _not_converged(args, error)
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
-    doc = summary_document(result, recording.source, scenario.name)
+    doc = fit.to_dict()
     if args.out:
-        from .atomic import atomic_output_dir
-        from .figure_io import save_figure
-        from .identify_figures import estimates_figure, fit_figure, residual_figure
+        from planetias.scenarios.atomic import atomic_output_dir
+        from planetias.scenarios.figure_io import save_figure
+        from planetias.scenarios.identify_figures import estimates_figure, residual_figure
 
         with (
             step("writing the figures", quiet=args.quiet),
             atomic_output_dir(args.out) as out,
         ):
             out.write_json("identification.json", doc)
-            save_figure(fit_figure(result, title=f"{recording.source}"), out.path("fit.png"))
-            save_figure(residual_figure(result, ppr), out.path("residual.png"))
-            save_figure(estimates_figure(result), out.path("estimates.png"))
+            save_figure(fit.plot(), out.path("fit.png"))
+            save_figure(residual_figure(fit.result, prepared.ppr), out.path("residual.png"))
+            save_figure(estimates_figure(fit.result), out.path("estimates.png"))
         if not args.quiet and not args.json:
             print(f"wrote {', '.join(str(p) for p in out.written)}", file=sys.stderr)
     if args.json:
@@ -308,3 +266,26 @@ def identify_command(args) -> int:
     else:
         _say(doc)
     return 0
+
+
+def _not_converged(args, error) -> None:
+    """Write what the unconverged fit reached, then fail (exit 1)."""
+    doc = {
+        "identified": False,
+        "converged": False,
+        "reason": str(error),
+        "candidate": error.fit.candidate,
+        "last_iterate": error.fit.last_iterate(),
+        "message": error.fit.message,
+    }
+    if args.json:
+        emit_json(doc)
+    if args.out:
+        from planetias.scenarios.atomic import atomic_output_dir
+
+        with atomic_output_dir(args.out) as out:
+            out.write_json("identification.json", doc)
+    raise CommandFailed(
+        f"{error} (last iterate of the {error.fit.candidate} fit, not an estimate: "
+        f"{error.fit.last_iterate()})"
+    ) from None

@@ -17,7 +17,7 @@ import math
 import sys
 from typing import Any
 
-from .command_support import (
+from .support import (
     UsageError,
     add_command,
     add_overrides_option,
@@ -83,10 +83,13 @@ def run(args) -> int:
         calibrate_line_errors,
         line_pattern,
     )
-
-    from .atomic import atomic_write_bytes
-    from .encoder_calibration_file import calibration_document
-    from .pulse_pipeline import gear_protected_orders, process_pulses, read_with_ppr
+    from planetias.scenarios.atomic import atomic_write_bytes
+    from planetias.scenarios.encoder_calibration_file import calibration_document
+    from planetias.scenarios.pulse_pipeline import (
+        gear_protected_orders,
+        process_pulses,
+        read_with_ppr,
+    )
 
     out = check_output_file(args.out, inputs=[*args.recordings, args.scenario])
     scenario = load_from_args(args)

@@ -1,33 +1,36 @@
-"""The ``planetias`` command line.
+"""The ``planetias`` command line: it parses, calls the API and the rooms, prints and writes.
 
-Subcommands live in modules ``planetias.scenarios.commands_<topic>`` (files
-``scenarios/commands_<topic>.py``), found and imported when the parser is built, not when this
+Subcommands live in the modules of :mod:`planetias.commands` (files
+``planetias/commands/<topic>.py``), found and imported when the parser is built, not when this
 module is imported. To add a command, create such a file with a ``register`` function::
 
-    # scenarios/commands_simulate.py
-    from .command_support import CommandFailed, add_command, emit_json, load_from_args
+    # planetias/commands/simulate.py
+    from .support import CommandFailed, add_command, emit_json, load_from_args
 
     def register(subparsers):
         parser = add_command(subparsers, "simulate", run, help="simulate the carrier IAS")
         parser.add_argument("--out", metavar="DIR", help="...")
 
     def run(args):
+        import planetias                       # heavy imports inside the handler
         scenario = load_from_args(args)        # SCENARIO and --set are already parsed
-        import numpy as np                     # heavy imports inside the handler
-        ...
+        result = planetias.simulate(scenario, quiet=args.quiet)
         if args.json:
-            emit_json(result)
+            emit_json(result.to_dict())
         return 0
 
 ``add_command`` gives every command ``SCENARIO``, repeated ``--set KEY=VALUE``, ``--json``,
-``--quiet`` and ``--traceback``. Nothing else needs editing. Keep imports of heavy modules
-(casadi, matplotlib) inside the handler so that every command starts fast.
+``--quiet``, ``-v`` and ``--traceback``. Nothing else needs editing. Keep imports of heavy
+modules (casadi, matplotlib) inside the handler so that every command starts fast; a command
+computes nothing itself.
 
 Exit codes, the same in every command: 0 success; 1 a failed computation
-(:class:`CommandFailed`, ``RuntimeError``, ``OSError`` while writing); 2 bad input (command
-line, scenario file, ``--set``, an ``--out`` that cannot be written or is an input); 130
-interrupted (Ctrl-C; 143 for SIGTERM). Errors are one line on stderr, ``planetias: error:
-<message>``, never a traceback (``--traceback`` shows it for an unexpected error).
+(:class:`CommandFailed`, a simulation or fit that could not be done, ``OSError`` while
+writing) or an internal error (a bug: "internal error ..., rerun with --traceback"); 2 bad
+input (the project's own input errors: command line, scenario file, ``--set``, a recording, an
+``--out`` that cannot be written or is an input); 130 interrupted (Ctrl-C; 143 for SIGTERM).
+Errors are one line on stderr, ``planetias: error: <message>``; ``--traceback`` adds the
+traceback.
 
 Ctrl-C inside CasADi's SUNDIALS integrators comes back as a ``RuntimeError`` (or a
 simulation error built from it), not a ``KeyboardInterrupt``: :func:`main` installs its own
@@ -49,7 +52,7 @@ import traceback
 from collections.abc import Sequence
 from typing import ClassVar
 
-from .command_support import (
+from .commands.support import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
@@ -61,7 +64,9 @@ from .command_support import (
 __all__ = ["build_parser", "command_modules", "main"]
 
 PROG = "planetias"
-COMMAND_PREFIX = "commands_"
+COMMANDS_PACKAGE = "planetias.commands"
+#: Modules of the commands package that are not commands.
+NOT_COMMANDS = frozenset({"support"})
 
 
 class _Parser(argparse.ArgumentParser):
@@ -114,12 +119,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def command_modules() -> list[str]:
-    """Names of the command modules, ``planetias.scenarios.commands_*``, sorted."""
-    package = importlib.import_module(__package__ or "planetias.scenarios")
+    """Names of the command modules, ``planetias.commands.*``, sorted."""
+    package = importlib.import_module(COMMANDS_PACKAGE)
     return sorted(
         f"{package.__name__}.{info.name}"
         for info in pkgutil.iter_modules(package.__path__)
-        if info.name.startswith(COMMAND_PREFIX)
+        if info.name not in NOT_COMMANDS and not info.name.startswith("_")
     )
 
 

@@ -1,12 +1,11 @@
 """One point of a sweep: ``record`` and ``diagnose`` of the scenario at that point.
 
-:func:`point_task` simulates the scenario with the point's overrides the way ``planetias
-record`` does (:func:`~.commands_recording.recorder_pulse_times` and
-:func:`~.recording_io.simulated_recording`, the encoder's artefacts seeded), checks the pulse
-train and runs the paper's chain and its verdict
-(:func:`~.commands_diagnose.diagnose_ias`) on it. The table (:data:`SWEEP_COLUMNS`) holds the
-point's values, the simulated condition, the verdict, kurtosis, SER and the TSA indicators.
-The tasks run on :mod:`.batch_engine`, resumable like a batch.
+:func:`point_task` records the scenario with the point's overrides as ``planetias record``
+does (:func:`planetias.record`: the encoder's artefacts seeded) and runs the pulse-train check,
+the paper's chain and its verdict on it (:func:`planetias.diagnose`). The table
+(:data:`SWEEP_COLUMNS`) holds the point's values, the simulated condition, the verdict,
+kurtosis, SER and the TSA indicators. The tasks run on
+:mod:`planetias.scenarios.batch_engine`, resumable like a batch.
 """
 
 from __future__ import annotations
@@ -52,48 +51,20 @@ def point_task(scenario_spec: str, overrides: tuple[str, ...], seed: int | None)
         ``condition`` (the simulated one's label) and ``diagnosis`` (verdict, reason,
         kurtosis, SER, indicators).
     """
-    from .commands_diagnose import diagnose_ias
-    from .commands_recording import (
-        minimum_pulses,
-        process_pulses,
-        recorder_pulse_times,
-        scenario_orders,
-    )
-    from .line_error_file import load_line_errors
-    from .loader import load_scenario
-    from .recording_io import simulated_recording
+    import planetias
 
-    scenario = load_scenario(scenario_spec, overrides=overrides)
-    e, ppr = scenario.encoder, scenario.encoder.ppr
-    offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, ppr)
-    recording = simulated_recording(
-        recorder_pulse_times(scenario),
-        ppr,
-        counter_clock_Hz=e.counter_clock_Hz,
-        line_error_rms_rad=e.line_error_rms_rad,
-        timing_jitter_s=e.timing_jitter_s,
-        ias_noise_rad_per_s=e.ias_noise_rad_per_s,
-        seed=e.seed if seed is None else seed,
-        line_pattern_seed=e.line_pattern_seed,
-        line_offsets=offsets,
-        source=f"sweep {scenario.name} {' '.join(overrides)}",
-    )
-    orders = scenario_orders(scenario)
-    need, why = minimum_pulses(orders, ppr)
-    processed = process_pulses(recording, ppr, min_pulses=need, min_pulses_reason=why)
-    diagnosis = diagnose_ias(
-        processed.ias.speed, ppr, orders, uncorrected=processed.uncorrected_speed()
-    )
-    a = diagnosis.analysis
+    scenario = planetias.load_scenario(scenario_spec, overrides)
+    recording = planetias.record(scenario, seed)
+    doc = planetias.diagnose(recording, scenario).to_dict()
     return {
         "condition": scenario.parameters.condition.label,
         "diagnosis": {
-            "verdict": diagnosis.verdict.label,
-            "reason": diagnosis.verdict.reason,
-            "kurtosis_raw": _finite(float(a.kurtosis_raw)),
-            "kurtosis_reconstructed": _finite(float(a.kurtosis_reconstructed)),
-            "ser": [_finite(float(s)) for s in a.ser.values],
-            "indicators": {k: _finite(diagnosis.indicators[k]) for k in _INDICATORS},
+            "verdict": doc["verdict"],
+            "reason": doc["verdict_reason"],
+            "kurtosis_raw": _finite(doc["kurtosis_raw"]),
+            "kurtosis_reconstructed": _finite(doc["kurtosis_reconstructed"]),
+            "ser": [_finite(v) for v in doc["ser"]],
+            "indicators": {k: _finite(doc["indicators"][k]) for k in _INDICATORS},
         },
     }
 
@@ -123,9 +94,9 @@ def sweep_row(doc: dict) -> dict:
 
 def sweep_tasks(scenario_spec: str, overrides, points, seed: int | None) -> tuple[list, dict]:
     """The tasks of a sweep and the table's columns (the grid's keys, then the fixed ones)."""
-    from .batch_engine import Task, file_hash, text_hash
-    from .loader import resolve_scenario
-    from .sweep_grid import point_name
+    from planetias.scenarios.batch_engine import Task, file_hash, text_hash
+    from planetias.scenarios.loader import resolve_scenario
+    from planetias.scenarios.sweep_grid import point_name
 
     scenario_hash = file_hash(resolve_scenario(scenario_spec)[0])
     keys = [p.partition("=")[0] for p in points[0]] if points else []

@@ -6,7 +6,7 @@ import math
 import sys
 import time
 
-from .command_support import (
+from .support import (
     CommandFailed,
     UsageError,
     add_command,
@@ -38,10 +38,9 @@ def register(subparsers) -> None:
 
 def _cases(overrides, quiet):
     from planetias.model.simulation import SimulationError
-
-    from .loader import load_scenario
-    from .paper_report import CONDITIONS, PaperCase
-    from .simulation_report import ias_analysis, simulate_scenario
+    from planetias.scenarios.loader import load_scenario
+    from planetias.scenarios.paper_report import CONDITIONS, PaperCase
+    from planetias.scenarios.simulation_report import ias_analysis, simulate_scenario
 
     scenarios = {name: load_scenario(f"paper/{name}", overrides=overrides) for name in CONDITIONS}
     cases = {}
@@ -57,11 +56,10 @@ def _cases(overrides, quiet):
 def _figures(cases, out) -> list[str]:
     """Figs. 2-4, 7-8 (stiffness) and 9-12 (IAS), as paths relative to the report."""
     from planetias.model.orders import characteristic_orders
-
-    from . import diagnostics_figures as figs
-    from .figure_io import save_figure
-    from .paper_report import TITLES
-    from .stiffness_figures import stiffness_figures
+    from planetias.scenarios import diagnostics_figures as figs
+    from planetias.scenarios.figure_io import save_figure
+    from planetias.scenarios.paper_report import TITLES
+    from planetias.scenarios.stiffness_figures import stiffness_figures
 
     fault_case = cases["sun_fault_eccentricity"].run.scenario.parameters
     drawn = stiffness_figures(
@@ -110,9 +108,8 @@ def _refuse_condition_overrides(overrides) -> None:
 def paper_command(args) -> int:
     """Run the four conditions and write the report."""
     from planetias.model.orders import characteristic_orders
-
-    from .atomic import atomic_output_dir
-    from .paper_report import markdown_report, pattern_checks
+    from planetias.scenarios.atomic import atomic_output_dir
+    from planetias.scenarios.paper_report import markdown_report, pattern_checks
 
     start = time.perf_counter()
     check_output_dir(args.out)

@@ -1,0 +1,1 @@
+"""The ``planetias`` subcommands, one module per topic (:mod:`planetias.cli` finds them)."""
