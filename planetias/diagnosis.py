@@ -1,0 +1,102 @@
+"""The paper's chain and a verdict on a recording or on IAS samples (:func:`diagnose`)."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from .documents import diagnosis_document
+from .inputs import characteristic_orders, load_scenario, room_recording, settled_ppr
+from .results import Diagnosis
+
+__all__ = ["diagnose"]
+
+log = logging.getLogger(__name__)
+
+
+def diagnose(
+    recording_or_ias,
+    scenario,
+    *,
+    ppr: int | None = None,
+    channel: str | None = None,
+    repair: bool = False,
+    remove_line_error: bool = False,
+    encoder=None,
+    quiet: bool = True,
+) -> Diagnosis:
+    """The paper's chain and a verdict: kurtosis (Table 3), SER (Table 4), TSA indicators.
+
+    Parameters
+    ----------
+    recording_or_ias : Recording, path or array_like
+        A recording, or carrier IAS samples [rad/s] on the encoder's equal-angle grid.
+    scenario : Scenario, str or path
+        Its gear set gives the orders; its encoder the PPR when nothing else does.
+    ppr : int, optional
+        Pulses (samples) per revolution.
+    channel : str, optional
+        The file's encoder channel, for a path (:func:`read_recording`).
+    repair, remove_line_error : bool
+        Fill missing and drop doubled pulses; remove the encoder's line-spacing error
+        estimated from the record itself.
+    encoder : path, optional
+        A calibration file of ``planetias encoder-calibrate``: its line errors are taken out
+        of the edge times first (its PPR must be the recording's).
+    quiet : bool
+        No progress on stderr.
+    """
+    from planetias.diagnostics import diagnose_carrier_ias
+    from planetias.scenarios.progress import step
+    from planetias.scenarios.pulse_pipeline import (
+        gear_protected_orders,
+        minimum_pulses,
+        process_pulses,
+    )
+    from planetias.scenarios.recording_checks import check_metadata, check_orders
+
+    scenario = load_scenario(scenario)
+    orders = characteristic_orders(scenario)
+    processed = None
+    notes: list[str] = []
+    if isinstance(recording_or_ias, np.ndarray | list | tuple):
+        speed = np.asarray(recording_or_ias, dtype=float)
+        spr = int(scenario.encoder.ppr if ppr is None else ppr)
+        if speed.ndim != 1 or speed.size < spr or not np.all(np.isfinite(speed)):
+            raise ValueError(
+                f"IAS of shape {speed.shape}: give at least one revolution ({spr} samples) "
+                "of finite speeds [rad/s]"
+            )
+        angle = np.arange(speed.size) * 2 * np.pi / spr
+        uncorrected = None
+    else:
+        data = room_recording(recording_or_ias, channel, ppr)
+        spr = settled_ppr(data, ppr, scenario)
+        notes = check_metadata(data, scenario)
+        need, why = minimum_pulses(orders, spr)
+        protect = gear_protected_orders(scenario, spr) if remove_line_error else ()
+        with step("checking the pulse train", quiet=quiet):
+            processed = process_pulses(
+                data,
+                spr,
+                repair=repair,
+                remove_line_error=remove_line_error,
+                protect_orders=protect,
+                min_pulses=need,
+                min_pulses_reason=why,
+                encoder=None if encoder is None else str(encoder),
+            )
+        speed, angle = processed.ias.speed, processed.ias.angle
+        uncorrected = processed.uncorrected_speed()
+    log.info("diagnosing %d IAS samples at %d per revolution", speed.size, spr)
+    with step("analysing the IAS", quiet=quiet):
+        carrier = diagnose_carrier_ias(
+            speed, spr, orders.sun_fault, orders.mesh, orders.sun_relative, uncorrected=uncorrected
+        )
+        g = scenario.gearset
+        check = None
+        if speed.size / spr * g.ring_teeth / g.sun_teeth >= 4.0:
+            check = check_orders(speed, scenario, spr)
+    document = diagnosis_document(scenario, processed, carrier, speed, spr, check, notes)
+    return Diagnosis(document["verdict"], document, carrier, angle, speed, orders, processed)

@@ -1,0 +1,123 @@
+"""What every API function starts from: a scenario and a recording, however they are given."""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Iterable
+from typing import Any
+
+from .results import Recording
+
+__all__ = [
+    "characteristic_orders",
+    "load_scenario",
+    "read_recording",
+    "room_recording",
+    "settled_ppr",
+]
+
+log = logging.getLogger(__name__)
+
+
+def load_scenario(name_or_path: Any, overrides: Iterable[str] | None = None):
+    """A scenario from a shipped name, a YAML file or a Scenario, with ``--set``-style overrides.
+
+    Parameters
+    ----------
+    name_or_path : str, path-like or Scenario
+        ``"paper/sun_fault"``, ``"my_gearbox.yaml"``, or a Scenario (returned with the
+        overrides applied).
+    overrides : iterable of str, optional
+        ``"KEY=VALUE"`` items, the value parsed as YAML, e.g.
+        ``["condition.sun_fault.stiffness_loss=0.2"]``.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file, the key and the bad value.
+    """
+    from planetias.scenarios.loader import Scenario
+    from planetias.scenarios.loader import load_scenario as load
+
+    if isinstance(overrides, str):
+        raise TypeError(f"overrides={overrides!r} must be a list of 'KEY=VALUE' strings")
+    overrides = [] if overrides is None else list(overrides)
+    if any(not isinstance(o, str) for o in overrides):
+        raise TypeError(f"overrides={overrides!r} must be a list of 'KEY=VALUE' strings")
+    if isinstance(name_or_path, Scenario):
+        return name_or_path.with_overrides(overrides) if overrides else name_or_path
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise TypeError(f"scenario={name_or_path!r} must be a Scenario, a shipped name or a path")
+    return load(name_or_path, overrides=overrides)
+
+
+def characteristic_orders(scenario):
+    """The gear set's characteristic orders [cycles/carrier revolution] (Table 2).
+
+    Returns
+    -------
+    CharacteristicOrders
+        ``sun_fault`` (the abnormal order ``O_as``), ``mesh`` (``O_m``), ``sun_relative``.
+    """
+    from planetias.model.orders import characteristic_orders as orders
+
+    g = load_scenario(scenario).gearset
+    return orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
+
+
+def read_recording(path, *, ppr: int | None = None, channel: str | None = None) -> Recording:
+    """Read an encoder recording (CSV, NPZ, HDF5, MATLAB, TDMS, WAV; recognised by content).
+
+    Parameters
+    ----------
+    path : path-like
+    ppr : int, optional
+        Pulses per revolution, when the file does not say (must agree when it does).
+    channel : str, optional
+        A channel name or index, or ``"A,B[,Z]"`` for sampled quadrature channels.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file and what is wrong where.
+    """
+    import json
+    from pathlib import Path
+
+    from planetias.scenarios.recording_io import read_recording as read
+
+    data = read(path, ppr=ppr, channel=channel)
+    truth_path = Path(path).with_name(f"{Path(path).name}.truth.json")
+    truth = None
+    if truth_path.is_file():
+        try:
+            truth = json.loads(truth_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            log.warning("%s: truth file not read: %s", truth_path, error)
+    return Recording(data, truth if isinstance(truth, dict) else None)
+
+
+def room_recording(recording, channel: str | None = None, ppr: int | None = None):
+    """The rooms' Recording of a path, a face Recording or a rooms' Recording."""
+    if isinstance(recording, Recording):
+        return recording.data
+    if isinstance(recording, str | os.PathLike):
+        return read_recording(recording, ppr=ppr, channel=channel).data
+    if hasattr(recording, "pulse_times") and hasattr(recording, "counter_values"):
+        return recording
+    raise TypeError(
+        f"recording={type(recording).__name__} must be a Recording, a path or IAS samples"
+    )
+
+
+def settled_ppr(data, ppr: int | None, scenario) -> int:
+    chosen = ppr if ppr is not None else data.ppr
+    chosen = scenario.encoder.ppr if chosen is None else chosen
+    if data.ppr is not None and ppr is not None and ppr != data.ppr:
+        raise ValueError(f"{data.source}: ppr={ppr} disagrees with the recording's {data.ppr}")
+    return int(chosen)
