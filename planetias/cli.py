@@ -41,6 +41,7 @@ signal is reported as an interrupt, never as a failed computation.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import os
@@ -208,26 +209,33 @@ def _run(argv: list[str]) -> int:
     return code if interrupted is None else interrupted
 
 
-def _logging(verbosity: int) -> None:
-    """Library log records on stderr: warnings always, -v steps, -vv details."""
+@contextlib.contextmanager
+def _logging(verbosity: int):
+    """Library log records on stderr while a command runs: -v steps, -vv details (without -v
+    logging is left as it is)."""
+    if verbosity <= 0:
+        yield
+        return
     import logging
 
     logger = logging.getLogger("planetias")
-    level = logging.WARNING if verbosity <= 0 else logging.INFO if verbosity == 1 else logging.DEBUG
-    logger.setLevel(level)
-    if not any(getattr(h, "_planetias_cli", False) for h in logger.handlers):
-        handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter(f"{PROG}: %(levelname)s: %(name)s: %(message)s"))
-        handler._planetias_cli = True  # type: ignore[attr-defined]
-        logger.addHandler(handler)
-        logger.propagate = False
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter(f"{PROG}: %(levelname)s: %(name)s: %(message)s"))
+    level = logger.level
+    logger.setLevel(logging.INFO if verbosity == 1 else logging.DEBUG)
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
 
 
 def _handle(args: argparse.Namespace) -> int:
     """Run the handler; every error becomes one line and an exit code."""
-    _logging(getattr(args, "verbose", 0))
     try:
-        code = args.handler(args)
+        with _logging(getattr(args, "verbose", 0)):
+            code = args.handler(args)
     except (KeyboardInterrupt, SystemExit):
         raise
     except BaseException as error:  # reported as one line below

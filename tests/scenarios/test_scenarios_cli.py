@@ -76,6 +76,51 @@ def test_a_new_module_adds_a_command(monkeypatch, capsys):
     assert code == 1 and "Traceback" in err
 
 
+def test_only_the_projects_own_input_errors_exit_2(monkeypatch, capsys, tmp_path):
+    """A ValueError is bad input only when planetias raised it on purpose; numpy's (a bug
+    in the caller) is an internal error, and --traceback shows every error's traceback."""
+    import numpy as np
+
+    def broadcast(args):
+        return int((np.zeros(2) + np.zeros(3)).sum())  # ValueError from numpy
+
+    def register(subparsers):
+        add_command(subparsers, "broadcast", broadcast, help="a bug", scenario=False)
+
+    _fake_commands(monkeypatch, register)
+    code, _, err = run(capsys, "broadcast")
+    assert code == 1 and "internal error in 'broadcast': ValueError: operands" in err
+    assert "rerun with --traceback" in err
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    code, _, err = run(capsys, "ias", str(empty), "--out", str(tmp_path / "x.npz"))
+    assert code == 2 and err == f"planetias: error: {empty}: is empty\n"
+    code, _, err = run(capsys, "ias", str(empty), "--out", str(tmp_path / "x.npz"), "--traceback")
+    assert code == 2 and "Traceback" in err and err.endswith(f"{empty}: is empty\n")
+
+
+def test_verbose_logs_the_librarys_steps(monkeypatch, capsys):
+    import logging
+
+    from planetias.commands import orders
+
+    real = orders.run
+
+    def noisy(args):
+        logging.getLogger("planetias.estimation.identify").info("a step")
+        logging.getLogger("planetias.estimation.identify").debug("a detail")
+        return real(args)
+
+    monkeypatch.setattr(orders, "run", noisy)
+    code, _, err = run(capsys, "orders", "paper/healthy")
+    assert code == 0 and "a step" not in err
+    code, _, err = run(capsys, "orders", "paper/healthy", "-v")
+    assert code == 0 and "planetias: INFO: planetias.estimation.identify: a step" in err
+    assert "a detail" not in err
+    code, _, err = run(capsys, "orders", "paper/healthy", "-vv")
+    assert code == 0 and "planetias: DEBUG: planetias.estimation.identify: a detail" in err
+
+
 def test_a_broken_command_module_does_not_break_the_others(monkeypatch, capsys):
     def register(subparsers):
         raise ImportError("half-written module")
