@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planetias import cli
 from planetias.commands.support import CommandFailed
-from planetias.scenarios import atomic, cli
+from planetias.scenarios import atomic
 from planetias.scenarios.atomic import atomic_output_dir, atomic_write_files
 from planetias.scenarios.feasibility import check_record_memory
 from planetias.scenarios.loader import load_scenario
