@@ -9,11 +9,8 @@ Run: ``python examples/custom_gear_set.py``.
 
 import numpy as np
 
-from planetias.model.dynamics import PlanetaryModel
+import planetias
 from planetias.model.modes import modal_analysis
-from planetias.model.orders import characteristic_orders
-from planetias.model.simulation import Simulator
-from planetias.scenarios.loader import load_scenario
 
 # 20 + 2*32 = 84 (a standard set); (20 + 84)/4 = 26, so four planets can be equally spaced.
 OVERRIDES = [
@@ -27,20 +24,20 @@ OVERRIDES = [
 
 
 def main() -> None:
-    scenario = load_scenario("paper/sun_fault", overrides=OVERRIDES)
+    scenario = planetias.load_scenario("paper/sun_fault", OVERRIDES)
     g = scenario.parameters.gearset
-    orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
+    orders = planetias.characteristic_orders(scenario)
     print("orders per carrier revolution:", {k: round(v, 4) for k, v in orders.to_dict().items()})
     print(
         f"contact ratios: sun-planet {g.sun_planet_contact_ratio:.3f}, "
         f"ring-planet {g.ring_planet_contact_ratio:.3f}"
     )
-    model = PlanetaryModel(scenario.parameters)
+    simulation = planetias.simulate(scenario, floquet=False)
+    model, solution = simulation.run.model, simulation.solution
     print(
         "lowest natural frequencies [Hz]:",
         np.round(modal_analysis(model).natural_frequencies_hz[:4], 1),
     )
-    solution = Simulator(model, scenario.simulation).run(floquet=False)
     print(
         f"mean carrier speed {solution.carrier_ias.mean():.6f} rad/s "
         f"(expected {model.carrier_speed:.6f}); IAS p-p {np.ptp(solution.carrier_ias):.4f} rad/s"
