@@ -111,11 +111,12 @@ class Solution:
     velocity : ndarray (n, m)
         Their time derivatives at the samples [rad/s or m/s].
     ias : ndarray (n, m)
-        Angular speed of every body in the fixed frame [rad/s] as an encoder on its shaft
-        measures it: the mean over each line interval ``(phi_(k-1), phi_k]``, i.e. the rigid
-        speed plus ``(q_k - q_(k-1)) / (t_k - t_(k-1))`` (pins: tangential velocity [m/s]).
-        Sampling ``velocity`` instead would alias the mesh modes, at 10-25 kHz far above
-        the encoder's Nyquist order, onto the record.
+        Angular speed of every body in the fixed frame [rad/s]: the mean over each nominal
+        line interval ``(phi_(k-1), phi_k]``, i.e. the rigid speed plus
+        ``(q_k - q_(k-1)) / (t_k - t_(k-1))`` (pins: tangential velocity [m/s]). Sampling
+        ``velocity`` instead would alias the mesh modes, at 10-25 kHz far above the
+        encoder's Nyquist order, onto the record. The carrier's encoder measures between
+        line crossings instead: :attr:`carrier_ias`.
     sun_mesh_force, ring_mesh_force : ndarray (N, m)
         Mesh forces, compression positive [N].
     orbit : PeriodicOrbit or None

@@ -244,11 +244,14 @@ def identify_command(args) -> int:
             identifier = Identifier(scenario.parameters, scenario.simulation, ppr, settings)
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
-    with Progress(None, "identifying", quiet=args.quiet) as bar:
+    candidates = ("healthy", "localized fault", "eccentricity", "both")
+    with Progress(len(candidates), "identifying", quiet=args.quiet) as bar:
 
         def progress(stage, iteration, cost):
-            bar.label = f"identifying: {stage}"
-            bar.update()
+            name = stage.removesuffix(" (shooting)")
+            position = candidates.index(name) + 1 if name in candidates else bar.count
+            bar.label = f"identifying: candidate {name}, iteration {iteration}"
+            bar.update(max(position - bar.count, 0))
 
         try:
             result = identifier.identify(data, progress=progress)

@@ -45,9 +45,10 @@ def _cases(overrides, quiet):
 
     scenarios = {name: load_scenario(f"paper/{name}", overrides=overrides) for name in CONDITIONS}
     cases = {}
-    for name, scenario in scenarios.items():  # all four validated before the first runs
+    for i, (name, scenario) in enumerate(scenarios.items()):  # all validated before the runs
+        label = f"condition {i + 1}/{len(scenarios)}, {scenario.name}"
         try:
-            run = simulate_scenario(scenario, quiet=quiet)
+            run = simulate_scenario(scenario, quiet=quiet, label=label)
         except SimulationError as error:
             raise CommandFailed(f"paper/{name}: {error}") from None
         cases[name] = PaperCase(name, run, ias_analysis(run))

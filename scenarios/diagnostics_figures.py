@@ -47,7 +47,13 @@ def _label(i: int, n: int, title: str) -> str:
     return f"({chr(ord('a') + i)}) {title}"
 
 
-def _axes(n: int, suptitle: str | None, columns: int = 1, widths=None):
+def _axes(n: int, suptitle: str | None, columns: int = 1, widths=None, ax=None):
+    if ax is not None:  # one panel into the caller's axes
+        if n != 1 or columns != 1:
+            raise ValueError(f"ax= draws one panel without a zoom, got {n} panel(s)")
+        if suptitle:
+            ax.set_title(suptitle)
+        return ax.get_figure(), np.array([ax])
     fig = new_figure(_WIDTH, _PANEL_HEIGHT * n + (0.4 if suptitle else 0.0), dpi=_DPI)
     axes = fig.subplots(
         n,
@@ -124,6 +130,7 @@ def order_spectrum_figure(
     max_order: float | None = None,
     n_sidebands: int = 3,
     title: str | None = None,
+    ax=None,
 ):
     """Order spectra with the mesh harmonics and their abnormal sidebands marked (Fig. 10).
 
@@ -144,10 +151,13 @@ def order_spectrum_figure(
         Sidebands marked on each side of each mesh harmonic.
     title : str, optional
         Title over all panels.
+    ax : matplotlib.axes.Axes, optional
+        Draw the one panel (no zoom) into these axes instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        A new figure, or that of ``ax``.
     """
     mesh_order, abnormal_order = _orders(orders)
     if max_order is None:
@@ -169,10 +179,11 @@ def order_spectrum_figure(
         ylabel="amplitude [rad/s]",
         title=title,
         legend="upper left",
+        ax=ax,
     )
 
 
-def _spectrum_panels(panels, *, top, lines, marks, ylabel, title, legend):
+def _spectrum_panels(panels, *, top, lines, marks, ylabel, title, legend, ax=None):
     """Stacked spectra up to ``top`` with vertical ``lines`` and triangle ``marks``.
 
     ``lines`` is ``(orders, line style, label)``, ``marks`` ``(orders, colour, label)``; each
@@ -181,7 +192,7 @@ def _spectrum_panels(panels, *, top, lines, marks, ylabel, title, legend):
     panels = _check_panels(panels, 2, "(title, OrderSpectrum)")
     line_orders, style, line_label = lines
     mark_orders, colour, mark_label = marks
-    fig, axes = _axes(len(panels), title)
+    fig, axes = _axes(len(panels), title, ax=ax)
     for i, (ax, (name, spectrum)) in enumerate(zip(axes, panels, strict=True)):
         bins, amplitude = _spectrum(i, spectrum)
         shown = (bins > 0) & (bins <= top)
@@ -206,6 +217,7 @@ def envelope_figure(
     *,
     max_order: float | None = None,
     title: str | None = None,
+    ax=None,
 ):
     """Envelope order spectra with the abnormal-order harmonics marked (Fig. 11).
 
@@ -220,10 +232,13 @@ def envelope_figure(
         Right end of the order axis [cycles/rev]; default ten abnormal harmonics.
     title : str, optional
         Title over all panels.
+    ax : matplotlib.axes.Axes, optional
+        Draw the one panel (no zoom) into these axes instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        A new figure, or that of ``ax``.
     """
     _, abnormal_order = _orders(orders)
     top = 10.5 * abnormal_order if max_order is None else float(max_order)
@@ -240,6 +255,7 @@ def envelope_figure(
         ylabel="envelope amplitude [rad/s]",
         title=title,
         legend="upper right",
+        ax=ax,
     )
 
 
@@ -251,12 +267,14 @@ def _zoom_window(angle: np.ndarray, period: float) -> tuple[float, float]:
     return start, start + period
 
 
-def _angle_panels(panels, *, revolutions, remove_mean, ylabel, title, zoom=None):
+def _angle_panels(panels, *, revolutions, remove_mean, ylabel, title, zoom=None, ax=None):
     panels = _check_panels(panels, 3, "(title, angle [rad], signal)")
     if zoom is not None and not (math.isfinite(zoom) and zoom > 0):
-        raise ValueError(f"zoom={zoom!r} must be a positive carrier angle [rad]")
+        raise ValueError(f"abnormal_period={zoom!r} must be a positive carrier angle [rad]")
+    if zoom is not None and ax is not None:
+        raise ValueError("ax= draws one panel without a zoom: give abnormal_period=None")
     if zoom is None:
-        fig, axes = _axes(len(panels), title)
+        fig, axes = _axes(len(panels), title, ax=ax)
         zooms = [None] * len(panels)
     else:
         fig, grid = _axes(len(panels), title, columns=2, widths=(3, 1))
@@ -299,6 +317,7 @@ def ias_waveform_figure(
     remove_mean: bool = True,
     abnormal_period: float | None = None,
     title: str | None = None,
+    ax=None,
 ):
     """IAS fluctuation over the first ``revolutions`` carrier turns (Fig. 9: 5 turns, 31.4 rad).
 
@@ -318,10 +337,13 @@ def ias_waveform_figure(
         the trace.
     title : str, optional
         Title over all panels.
+    ax : matplotlib.axes.Axes, optional
+        Draw the one panel (no zoom) into these axes instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        A new figure, or that of ``ax``.
     """
     return _angle_panels(
         panels,
@@ -330,6 +352,7 @@ def ias_waveform_figure(
         ylabel="IAS − mean [rad/s]" if remove_mean else "IAS [rad/s]",
         title=title,
         zoom=abnormal_period,
+        ax=ax,
     )
 
 
@@ -338,6 +361,7 @@ def reconstruction_figure(
     revolutions: float | None = 5.0,
     *,
     title: str | None = None,
+    ax=None,
 ):
     """Abnormal-preserving reconstructions (Fig. 12).
 
@@ -350,10 +374,13 @@ def reconstruction_figure(
         Carrier revolutions shown from the first sample (None: all).
     title : str, optional
         Title over all panels.
+    ax : matplotlib.axes.Axes, optional
+        Draw the one panel (no zoom) into these axes instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        A new figure, or that of ``ax``.
     """
     return _angle_panels(
         panels,
@@ -361,4 +388,5 @@ def reconstruction_figure(
         remove_mean=False,
         ylabel="reconstructed IAS [rad/s]",
         title=title,
+        ax=ax,
     )

@@ -1,7 +1,10 @@
 """A small progress indicator on stderr for steps that take more than a second.
 
-It stays silent when stderr is not a terminal (pipes, CI logs, tests), when ``quiet`` is
-set, and for work that finishes within ``delay`` seconds, so fast commands print nothing.
+On a terminal it draws one line that it redraws (a bar, or a step's elapsed time); when
+stderr is not a terminal (a pipe, a CI log) it writes a plain line per step instead, when the
+step starts and when it ends, so a log shows what ran and for how long. It stays silent when
+``quiet`` is set and for work that finishes within ``delay`` seconds, so fast commands print
+nothing.
 
 >>> with Progress(total=len(items), label="simulating") as bar:   # doctest: +SKIP
 ...     for item in items:
@@ -23,14 +26,15 @@ from typing import TextIO
 __all__ = ["Progress", "step"]
 
 
-def _enabled(stream: TextIO, quiet: bool) -> bool:
+def _mode(stream: TextIO, quiet: bool) -> str | None:
+    """``'redraw'`` on a terminal, ``'lines'`` on any other stream, None when quiet."""
     if quiet:
-        return False
+        return None
     isatty = getattr(stream, "isatty", None)
     try:
-        return bool(isatty and isatty())
+        return "redraw" if isatty and isatty() else "lines"
     except ValueError:  # closed stream
-        return False
+        return None
 
 
 def _clock(seconds: float) -> str:
@@ -41,6 +45,9 @@ def _clock(seconds: float) -> str:
 class Progress:
     """A counted progress bar, ``label [#####-----] 12/40 0:03``, drawn after ``delay``.
 
+    Off a terminal, a line ``label 12/40 0:03`` each time the count changes, and a last one
+    with ``done``.
+
     Parameters
     ----------
     total : int or None
@@ -50,7 +57,7 @@ class Progress:
     quiet : bool
         Never draw.
     stream : text stream, optional
-        Where to draw (default ``sys.stderr``); nothing is drawn unless it is a TTY.
+        Where to draw (default ``sys.stderr``): redrawn on a TTY, line by line elsewhere.
     delay : float
         Seconds of silence before the first draw [s].
     width : int
@@ -70,13 +77,14 @@ class Progress:
         self.total = total
         self.label = label
         self.stream = sys.stderr if stream is None else stream
-        self.enabled = _enabled(self.stream, quiet)
+        self.mode = _mode(self.stream, quiet)
         self.delay = delay
         self.width = width
         self.count = 0
         self.start = time.monotonic()
         self._last_draw = -1.0
         self._drawn = False
+        self._written_count: int | None = None
 
     def __enter__(self) -> Progress:
         return self
@@ -87,11 +95,26 @@ class Progress:
     def update(self, n: int = 1) -> None:
         """Advance by ``n`` steps (redraws at most ten times a second)."""
         self.count += n
-        if not self.enabled:
+        if self.mode is None:
             return
         now = time.monotonic()
-        if now - self.start >= self.delay and now - self._last_draw >= 0.1:
+        if now - self.start < self.delay:
+            return
+        if self.mode == "lines":
+            if self.count != self._written_count:
+                self._line(now)
+        elif now - self._last_draw >= 0.1:
             self._draw(now)
+
+    def _counted(self, now: float) -> str:
+        count = f"{self.count}/{self.total}" if self.total else f"{self.count}"
+        return f"{self.label} {count} {_clock(now - self.start)}"
+
+    def _line(self, now: float, end: str = "") -> None:
+        self.stream.write(self._counted(now) + end + "\n")
+        self.stream.flush()
+        self._written_count = self.count
+        self._drawn = True
 
     def _draw(self, now: float) -> None:
         elapsed = _clock(now - self.start)
@@ -109,6 +132,9 @@ class Progress:
 
     def close(self, ok: bool = True) -> None:
         """Finish the line (only if something was drawn)."""
+        if self._drawn and self.mode == "lines":
+            self._line(time.monotonic(), " done" if ok else " interrupted")
+            self._drawn = False
         if self._drawn:
             self._draw(time.monotonic())
             self.stream.write(" done\n" if ok else " interrupted\n")
@@ -126,13 +152,19 @@ def step(
 ) -> Iterator[None]:
     """Show ``label ... 0:04`` while one blocking step runs longer than ``delay`` seconds.
 
-    A daemon thread redraws the elapsed time; the line is finished with ``done`` (or
-    ``interrupted``) when the block ends. Nothing is drawn if the step is quick, ``quiet``
-    is set or ``stream`` (default ``sys.stderr``) is not a TTY.
+    On a TTY a daemon thread redraws the elapsed time and the line is finished with ``done``
+    (or ``interrupted``) when the block ends; on another stream (default ``sys.stderr``) the
+    step gets a line ``label ...`` once it has run ``delay`` seconds and ``label ... 0:04
+    done`` when it ends. Nothing is written if the step is quick or ``quiet`` is set.
     """
     out = sys.stderr if stream is None else stream
-    if not _enabled(out, quiet):
+    mode = _mode(out, quiet)
+    if mode is None:
         yield
+        return
+    if mode == "lines":
+        with _step_lines(label, out, delay):
+            yield
         return
     stop = threading.Event()
     start = time.monotonic()
@@ -160,4 +192,36 @@ def step(
         if drawn.is_set():
             elapsed = _clock(time.monotonic() - start)
             out.write(f"\r{label} ... {elapsed} {'done' if ok else 'interrupted'}\x1b[K\n")
+            out.flush()
+
+
+@contextlib.contextmanager
+def _step_lines(label: str, out: TextIO, delay: float) -> Iterator[None]:
+    """:func:`step` off a terminal: a line when the step has run ``delay``, one at its end."""
+    start = time.monotonic()
+    written = threading.Event()
+    lock = threading.Lock()
+
+    def announce() -> None:
+        with lock:
+            if not finished:
+                out.write(f"{label} ...\n")
+                out.flush()
+                written.set()
+
+    finished = False
+    timer = threading.Timer(delay, announce)
+    timer.daemon = True
+    timer.start()
+    ok = False
+    try:
+        yield
+        ok = True
+    finally:
+        with lock:
+            finished = True
+        timer.cancel()
+        if written.is_set():
+            elapsed = _clock(time.monotonic() - start)
+            out.write(f"{label} ... {elapsed} {'done' if ok else 'interrupted'}\n")
             out.flush()

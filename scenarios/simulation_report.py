@@ -33,17 +33,23 @@ def build_model(scenario):
     return model, Simulator(model, scenario.simulation)
 
 
-def simulate_scenario(scenario, quiet: bool = False, floquet: bool = True) -> SimulationRun:
-    """Build the model and simulate the scenario's record from its periodic orbit."""
+def simulate_scenario(
+    scenario, quiet: bool = False, floquet: bool = True, label: str | None = None
+) -> SimulationRun:
+    """Build the model and simulate the scenario's record from its periodic orbit.
+
+    ``label`` (default the scenario's name) starts each progress line, e.g. ``condition 2/4,
+    paper/sun_fault``.
+    """
     from .progress import step
 
+    label = scenario.name if label is None else label
     start = time.perf_counter()
-    with step("building the model", quiet=quiet):
+    with step(f"{label}: building the model", quiet=quiet):
         model, simulator = build_model(scenario)
     built = time.perf_counter() - start
-    with step(
-        f"simulating {scenario.simulation.carrier_revolutions:g} carrier revolutions", quiet=quiet
-    ):
+    revolutions = scenario.simulation.carrier_revolutions
+    with step(f"{label}: simulating {revolutions:g} carrier revolutions", quiet=quiet):
         solution = simulator.run(floquet=floquet)
     return SimulationRun(scenario, model, simulator, solution, built)
 

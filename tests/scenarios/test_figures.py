@@ -98,6 +98,15 @@ def test_single_panel_figures_draw_into_given_axes():
     left, right = host.subplots(1, 2)
     assert figure_2_sun_planet(np.linspace(0, 1, 50), np.ones(50), ax=right) is host
     assert right.lines and not left.lines
+    from planetias.scenarios.diagnostics_figures import ias_waveform_figure, order_spectrum_figure
+
+    assert order_spectrum_figure([("a", _spectrum(400.0))], ORDERS, ax=left) is host
+    assert left.lines and len(host.axes) == 2
+    angle = np.linspace(0.01, 6.0, 300)
+    with pytest.raises(ValueError, match="one panel without a zoom"):
+        ias_waveform_figure([("a", angle, angle)], abnormal_period=0.5, ax=left)
+    with pytest.raises(ValueError, match="one panel"):
+        ias_waveform_figure([("a", angle, angle), ("b", angle, angle)], ax=left)
 
 
 def test_stiffness_text_gives_every_number_its_unit():

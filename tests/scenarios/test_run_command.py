@@ -68,7 +68,9 @@ def test_unstable_orbit_fails_with_exit_1_and_no_output(tmp_path, capsys):
     stiff = "model.planet_pin_stiffness_N_per_m=3.8e8"
     code, _, err = run(["run", "paper/healthy", "--out", str(out), "--set", stiff], capsys)
     assert code == 1
-    assert len(err.strip().splitlines()) == 1 and "unstable" in err
+    *progress, error = err.strip().splitlines()  # progress lines, off a terminal, then one
+    assert error.startswith("planetias: error: ") and "unstable" in error
+    assert not any(line.startswith("planetias:") for line in progress)
     assert "planet_pin_stiffness" in err  # says what to change
     assert not out.exists() or not any(out.iterdir())
 

@@ -87,14 +87,41 @@ class FakeTTY(io.StringIO):
         return True
 
 
-def test_progress_is_silent_off_a_tty_and_when_quiet():
-    for stream, quiet in ((io.StringIO(), False), (FakeTTY(), True)):
-        with Progress(3, "work", stream=stream, quiet=quiet, delay=0.0) as bar:
+def test_progress_is_silent_when_quiet_or_quick():
+    for stream, quiet, delay in (
+        (FakeTTY(), True, 0.0),
+        (io.StringIO(), True, 0.0),
+        (io.StringIO(), False, 60.0),
+    ):
+        with Progress(3, "work", stream=stream, quiet=quiet, delay=delay) as bar:
             for _ in range(3):
                 bar.update()
-        with step("blocking", stream=stream, quiet=quiet, delay=0.0):
-            time.sleep(0.05)
+        with step("blocking", stream=stream, quiet=quiet, delay=delay):
+            pass
         assert stream.getvalue() == ""
+
+
+def test_progress_off_a_tty_is_a_line_per_step():
+    """A log (CI, a pipe) gets plain lines: no carriage returns, no escape codes."""
+    stream = io.StringIO()
+    with Progress(4, "identifying", stream=stream, delay=0.0) as bar:
+        bar.update()
+        bar.update(0)  # the same step: no new line
+        bar.label = "identifying: eccentricity"
+        bar.update(2)
+    lines = stream.getvalue().splitlines()
+    assert [line.rsplit(" ", 1)[0] for line in lines[:2]] == [
+        "identifying 1/4",
+        "identifying: eccentricity 3/4",
+    ]
+    assert lines[-1].startswith("identifying: eccentricity 3/4 ") and lines[-1].endswith("done")
+    stream = io.StringIO()
+    with step("simulating", stream=stream, delay=0.0):
+        _wait_for(stream, "simulating ...")
+    first, last = stream.getvalue().splitlines()
+    assert first == "simulating ..." and last.startswith("simulating ... 0:0")
+    assert last.endswith(" done") and "\r" not in stream.getvalue()
+    assert "\x1b" not in stream.getvalue()
 
 
 def test_progress_draws_on_a_tty_after_the_delay():
