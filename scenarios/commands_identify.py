@@ -250,7 +250,7 @@ def identify_command(args) -> int:
         def progress(stage, iteration, cost):
             name = stage.removesuffix(" (shooting)")
             position = candidates.index(name) + 1 if name in candidates else bar.count
-            bar.label = f"identifying: candidate {name}, iteration {iteration}"
+            bar.label = f"identifying {name} (iteration {iteration}), candidate"
             bar.update(max(position - bar.count, 0))
 
         try:
