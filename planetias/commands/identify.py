@@ -226,15 +226,14 @@ def identify_command(args) -> int:
             )
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
-    with Progress(len(CANDIDATES), "identifying", quiet=args.quiet) as bar:
-        stages: list[str] = []
+    candidates = CANDIDATES
+    with Progress(len(candidates), "identifying", quiet=args.quiet) as bar:
 
         def progress(stage, iteration, cost):
-            if stage not in stages:
-                if stages:
-                    bar.update()  # the previous candidate's fit is done
-                stages.append(stage)
-            bar.label = f"identifying: {stage} fit, iteration {iteration}"
+            name = stage.removesuffix(" (shooting)")
+            position = candidates.index(name) + 1 if name in candidates else bar.count
+            bar.label = f"identifying {name} (iteration {iteration}), candidate"
+            bar.update(max(position - bar.count, 0))
 
         try:
             fit = fit_prepared(prepared, identifier, progress=progress)
