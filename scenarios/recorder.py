@@ -14,7 +14,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["SIGNALS", "RecordedScenario", "record_scenario", "truth_document"]
+__all__ = [
+    "SIGNALS",
+    "RecordedScenario",
+    "record_scenario",
+    "simulated_edges",
+    "truth_document",
+]
 
 #: Forms of a sampled channel (``record --signal``).
 SIGNALS = ("ttl", "sine")
@@ -108,8 +114,7 @@ def record_scenario(
     SimulationError
         The simulation failed (an unstable orbit included).
     """
-    from planetias.model.dynamics import PlanetaryModel
-    from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
+    from planetias.model.encoder_edges import FIRST_EDGE_LINE
 
     from .line_error_file import load_line_errors
     from .progress import step
@@ -130,11 +135,7 @@ def record_scenario(
     e = scenario.encoder
     seed = e.seed if seed is None else int(seed)
     offsets = None if e.line_error_file is None else load_line_errors(e.line_error_file, e.ppr)
-    with step("building the model", quiet=quiet):
-        model = PlanetaryModel(scenario.parameters)
-    revolutions = scenario.simulation.carrier_revolutions
-    with step(f"simulating {revolutions:g} carrier revolutions", quiet=quiet):
-        edges = ideal_edge_times(model, scenario.simulation, e.ppr)
+    edges = simulated_edges(scenario, quiet=quiet)
     with step("adding the encoder artefacts", quiet=quiet):
         metadata = {
             "scenario": scenario.name,
@@ -172,6 +173,28 @@ def record_scenario(
         except ValueError as error:
             raise ValueError(f"{scenario.source}: encoder: {error}") from None
     return RecordedScenario(recording, sampled, scenario, seed, sampling)
+
+
+def simulated_edges(scenario, quiet: bool = True):
+    """The scenario's ideal encoder edges [s], ``R PPR + 1`` of them, the first at line
+    :data:`~planetias.model.encoder_edges.FIRST_EDGE_LINE`
+    (:func:`~planetias.model.encoder_edges.ideal_edge_times`).
+
+    Raises
+    ------
+    SimulationError
+        The simulation failed (an unstable orbit included).
+    """
+    from planetias.model.dynamics import PlanetaryModel
+    from planetias.model.encoder_edges import ideal_edge_times
+
+    from .progress import step
+
+    with step("building the model", quiet=quiet):
+        model = PlanetaryModel(scenario.parameters)
+    revolutions = scenario.simulation.carrier_revolutions
+    with step(f"simulating {revolutions:g} carrier revolutions", quiet=quiet):
+        return ideal_edge_times(model, scenario.simulation, scenario.encoder.ppr)
 
 
 def truth_document(

@@ -47,7 +47,7 @@ def assert_refused(code: int, err: str, exit_code: int, *fragments: str) -> None
 @pytest.fixture
 def no_computation(monkeypatch):
     """Fail the test if a simulation, comparison or identification starts."""
-    from planetias.scenarios import simulation_report, torque_balance_comparison
+    from planetias.scenarios import recorder, simulation_report, torque_balance_comparison
 
     def reached(*args, **kwargs):
         raise AssertionError("the computation started before the input was refused")
@@ -56,6 +56,7 @@ def no_computation(monkeypatch):
     monkeypatch.setattr(torque_balance_comparison, "compare_variants", reached)
     monkeypatch.setattr(torque_balance_comparison, "pin_stiffness_sweep", reached)
     monkeypatch.setattr(simulation_report, "build_model", reached)
+    monkeypatch.setattr(recorder, "simulated_edges", reached)
 
 
 # -- 2 and 3: what `scenario` must refuse -----------------------------------------------------

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import types
 
 import numpy as np
 import pytest
@@ -124,16 +123,14 @@ def test_record_refuses_bad_outputs_before_simulating(capsys, tmp_path):
 
 
 def _fake_simulation(monkeypatch):
-    """Make ``record`` skip the simulation: a carrier at constant speed, 2 revolutions."""
-    from planetias.scenarios import simulation_report
+    """Make ``record`` skip the simulation: a carrier at constant speed."""
+    from planetias.scenarios import recorder
 
-    def simulate(scenario, quiet=False, floquet=True):
-        count = round(scenario.simulation.carrier_revolutions * 2500)
-        times = (1 + np.arange(count)) * (2 * math.pi / 2500) / CARRIER_SPEED
-        solution = types.SimpleNamespace(carrier_pulse_times=lambda: times)
-        return types.SimpleNamespace(solution=solution)
+    def edges(scenario, quiet=True):
+        count = round(scenario.simulation.carrier_revolutions * 2500) + 1
+        return (2 + np.arange(count)) * (2 * math.pi / 2500) / CARRIER_SPEED
 
-    monkeypatch.setattr(simulation_report, "simulate_scenario", simulate)
+    monkeypatch.setattr(recorder, "simulated_edges", edges)
 
 
 def test_record_interrupted_leaves_nothing(capsys, tmp_path, monkeypatch):

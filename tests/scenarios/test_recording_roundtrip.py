@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import types
 
 import numpy as np
 import pytest
@@ -98,19 +97,16 @@ def test_a_single_sampled_channel_and_channel_choice(tmp_path):
 # -- through the command line -------------------------------------------------------------
 @pytest.fixture
 def fake_simulation(monkeypatch):
-    """``record`` without the simulation: the ripple train, R * PPR + 1 edges."""
-    from planetias.scenarios import simulation_report
+    """``record`` without the simulation: the ripple train, R * PPR + 1 edges from line 2."""
+    from planetias.scenarios import recorder
 
-    def simulate(scenario, quiet=False, floquet=True):
-        ppr = scenario.encoder.ppr  # the recorder asks for 4 crossings a line
-        count = round(scenario.simulation.carrier_revolutions * ppr)
-        theta = (1 + np.arange(count)) * (2 * math.pi / ppr)
-        times = (theta + 0.01 * np.sin(12 * theta) / 12) / CARRIER_SPEED
-        return types.SimpleNamespace(
-            solution=types.SimpleNamespace(carrier_pulse_times=lambda: times)
-        )
+    def edges(scenario, quiet=True):
+        ppr = scenario.encoder.ppr
+        count = round(scenario.simulation.carrier_revolutions * ppr) + 1
+        theta = (2 + np.arange(count)) * (2 * math.pi / ppr)
+        return (theta + 0.01 * np.sin(12 * theta) / 12) / CARRIER_SPEED
 
-    monkeypatch.setattr(simulation_report, "simulate_scenario", simulate)
+    monkeypatch.setattr(recorder, "simulated_edges", edges)
 
 
 def record(tmp_path, name, *extra):
