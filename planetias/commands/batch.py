@@ -79,7 +79,7 @@ def batch_command(args) -> int:
         read_manifest,
     )
 
-    from .support import check_output_dir
+    from .output_checks import check_output_dir
 
     if bool(args.recordings) == bool(args.manifest):
         raise UsageError("give recordings or --manifest FILE.csv (one of the two)")

@@ -2,14 +2,8 @@
 
 from __future__ import annotations
 
-from .support import (
-    UsageError,
-    add_command,
-    check_output_dir,
-    emit_json,
-    load_from_args,
-    scenario_inputs,
-)
+from .output_checks import check_output_dir, scenario_inputs
+from .support import UsageError, add_command, emit_json, load_from_args
 
 VARIANTS = ("paper", "classical", "pin_compliant")
 # beside the torque balances: Lin and Parker's translational-torsional model (model.dofs)

@@ -65,7 +65,7 @@ def diagnose_command(args) -> int:
     import planetias
     from planetias.scenarios.progress import step
 
-    from .support import check_output_dir, scenario_inputs
+    from .output_checks import check_output_dir, scenario_inputs
 
     if args.out is not None:  # checked before any work; '' refused
         check_output_dir(args.out, scenario_inputs(args))

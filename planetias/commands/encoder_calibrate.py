@@ -17,14 +17,8 @@ import math
 import sys
 from typing import Any
 
-from .support import (
-    UsageError,
-    add_command,
-    add_overrides_option,
-    check_output_file,
-    emit_json,
-    load_from_args,
-)
+from .output_checks import check_output_file
+from .support import UsageError, add_command, add_overrides_option, emit_json, load_from_args
 
 __all__ = ["register"]
 

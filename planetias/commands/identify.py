@@ -186,7 +186,8 @@ def identify_command(args) -> int:
     from planetias.model.simulation import SimulationError
     from planetias.scenarios.progress import Progress, step
 
-    from .support import UsageError, check_output_dir, scenario_inputs
+    from .output_checks import check_output_dir, scenario_inputs
+    from .support import UsageError
 
     if args.out is not None:  # every option checked before any work; '' refused
         check_output_dir(args.out, scenario_inputs(args))

@@ -6,14 +6,8 @@ import math
 import sys
 import time
 
-from .support import (
-    CommandFailed,
-    UsageError,
-    add_command,
-    add_overrides_option,
-    check_output_dir,
-    emit_json,
-)
+from .output_checks import check_output_dir
+from .support import CommandFailed, UsageError, add_command, add_overrides_option, emit_json
 
 
 def register(subparsers) -> None:

@@ -30,16 +30,15 @@ from planetias.scenarios.pulse_pipeline import (
     scenario_orders,
 )
 
+from .output_checks import check_output_file, scenario_inputs
 from .support import (
     CommandFailed,
     UsageError,
     add_command,
-    check_output_file,
     emit_json,
     format_mapping,
     load_from_args,
     positive_int,
-    scenario_inputs,
 )
 
 __all__ = ["add_pulse_options", "register", "say_report"]

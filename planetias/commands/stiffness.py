@@ -19,15 +19,8 @@ import argparse
 import importlib
 from typing import Any
 
-from .support import (
-    CommandFailed,
-    add_command,
-    check_output_dir,
-    emit_json,
-    format_mapping,
-    load_from_args,
-    scenario_inputs,
-)
+from .output_checks import check_output_dir, scenario_inputs
+from .support import CommandFailed, add_command, emit_json, format_mapping, load_from_args
 
 __all__ = ["register"]
 

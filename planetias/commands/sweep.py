@@ -67,7 +67,7 @@ def sweep_command(args) -> int:
     from planetias.scenarios.batch_engine import FLEET_HINT, missing_fleet, run_tasks
     from planetias.scenarios.sweep_grid import GridError, grid_points, parse_grid
 
-    from .support import check_output_dir, scenario_inputs
+    from .output_checks import check_output_dir, scenario_inputs
 
     missing = missing_fleet(need_dask=bool(args.workers or args.scheduler))
     if missing:
