@@ -172,6 +172,20 @@ class SunToothFault:
         for name in ("thickness_reduction", "spall_depth", "spall_width", "spall_length"):
             _check_positive(name, getattr(self, name), allow_zero=True)
 
+    @property
+    def present(self) -> bool:
+        """True when the tooth is actually damaged.
+
+        A given ``stiffness_loss`` decides; without one (a loss derived from the geometry) a
+        thickness reduction, or a spall of some width and length (its width alone narrows
+        the contact), is a fault.
+        """
+        if self.stiffness_loss is not None:
+            return self.stiffness_loss > 0
+        if self.kind == "thickness":
+            return self.thickness_reduction > 0
+        return self.spall_width > 0 and self.spall_length > 0
+
 
 @dataclass(frozen=True)
 class SunEccentricity:
@@ -221,7 +235,7 @@ class Condition:
     @property
     def label(self) -> str:
         """One of 'healthy', 'localized fault', 'eccentricity', 'both'."""
-        fault = self.sun_fault is not None and (self.sun_fault.stiffness_loss or 0) > 0
+        fault = self.sun_fault is not None and self.sun_fault.present
         ecc = self.sun_eccentricity is not None and (
             self.sun_eccentricity.depth > 0 or self.sun_eccentricity.eccentricity > 0
         )

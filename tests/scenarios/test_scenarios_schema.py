@@ -226,3 +226,22 @@ def test_scenario_is_frozen_and_hashable():
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.name = "x"  # type: ignore[misc]
     assert hash(s) == hash(load_scenario("paper/healthy"))
+
+
+def test_a_fault_whose_loss_comes_from_the_geometry_is_a_fault():
+    """A thickness reduction without a stiffness_loss (derived from the geometry) was
+    labelled 'healthy' in summary.json and in the recording's truth file."""
+    thick = [
+        "condition.sun_fault={kind: thickness, stiffness_loss: null, thickness_reduction_mm: 0.5}"
+    ]
+    assert load_scenario("paper/healthy", overrides=thick).condition_label == "localized fault"
+    spall = [
+        "condition.sun_fault={kind: spall, stiffness_loss: null, spall_depth_mm: 0.2, "
+        "spall_width_mm: 3, spall_length_mm: 1}"
+    ]
+    both = [*spall, "condition.sun_eccentricity.depth=0.1"]
+    assert load_scenario("paper/healthy", overrides=both).condition_label == "both"
+    none = [
+        "condition.sun_fault={kind: thickness, stiffness_loss: null, thickness_reduction_mm: 0}"
+    ]
+    assert load_scenario("paper/healthy", overrides=none).condition_label == "healthy"
