@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
+from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES, PlanetaryModel
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
@@ -501,7 +501,7 @@ class Identifier:
     def _curves(self, fit: CandidateFit, average) -> dict:
         p = np.array([fit.values[n] for n in PARAMETER_NAMES])
         if fit.fault_tooth is not None:
-            p[PARAMETER_NAMES.index("fault_tooth")] = fit.fault_tooth
+            p[PARAMETER_INDEX["fault_tooth"]] = fit.fault_tooth
         predicted, _ = self.periodic.predict(p, fit.values["encoder_offset"])
         predicted = predicted + fit.values["ias_offset"]
         angle = 2.0 * math.pi * np.arange(self.lines) / self.ppr

@@ -32,6 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse
 
+from planetias.model.dynamics import PARAMETER_INDEX
+
 from .data import MeasuredIAS
 from .integration import LineIntegrators
 from .observation import EncoderObservation
@@ -245,7 +247,7 @@ class ShootingResiduals:
             return self._evaluation[1:]
         theta, nodes = self.split(z)
         p, encoder_offset, ias_offset = self.parameters.model_parameters(theta)
-        speed = p[4] / self.model.ratio
+        speed = p[PARAMETER_INDEX["input_speed"]] / self.model.ratio
         predicted = np.empty(self.data.size)
         gaps = np.empty((len(self.intervals), self.n))
         direct = self._direct_states(theta, nodes)
@@ -334,12 +336,12 @@ class ShootingResiduals:
             if name == "ias_offset":
                 d_pred[:, i] = scale
                 continue
-            if name == "load_torque" and p0[5] > 0:
+            if name == "load_torque" and p0[PARAMETER_INDEX["load_torque"]] > 0:
                 # the forced response from zero scales with the load; Phi does not move
                 for j, interval in enumerate(self.intervals):
                     forced, _ = self._operator(theta, interval)
                     states = self._states(theta, nodes, j)
-                    change = forced * (scale / p0[5])
+                    change = forced * (scale / p0[PARAMETER_INDEX["load_torque"]])
                     g_end, g_start = self.observation.ias_state_gradients(
                         states, p0, self._angles(interval, encoder_offset)
                     )

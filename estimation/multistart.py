@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planetias.model.dynamics import PARAMETER_INDEX
+
 from .periodic_fit import PeriodicResiduals
 from .solve import GaussNewtonSettings, fit_residuals
 
@@ -91,7 +93,6 @@ def _project(vectors: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
 
 def _signatures(res: PeriodicResiduals, theta: np.ndarray, changes: list[dict]) -> list:
     """Scaled residual changes for parameter changes ``{name: value}`` of the model vector."""
-    from planetias.model.dynamics import PARAMETER_NAMES
 
     p0, offset, _ = res.problem.model_parameters(theta)
     start = res.orbit_start(theta)
@@ -99,7 +100,7 @@ def _signatures(res: PeriodicResiduals, theta: np.ndarray, changes: list[dict]) 
     for change in changes:
         p = p0.copy()
         for name, value in change.items():
-            p[PARAMETER_NAMES.index(name)] = value
+            p[PARAMETER_INDEX[name]] = value
         ps.append(p)
     ias, _ = res.periodic.predict_from(ps, [offset] * len(ps), [start] * len(ps), 2)
     return [res.weights * (y - ias[0]) for y in ias[1:]]
@@ -155,7 +156,7 @@ def eccentricity_seeds(
     ]
     base_p = res.problem.model_parameters(theta)[0]
     for change in changes:  # keep a fault the problem already has
-        change.setdefault("stiffness_loss", float(base_p[0]))
+        change.setdefault("stiffness_loss", float(base_p[PARAMETER_INDEX["stiffness_loss"]]))
     y = np.array(_signatures(res, theta, changes))
     square = y.mean(axis=0)
     harmonic = (2.0 / 3.0) * np.tensordot(np.exp(-3j * phases), y, axes=1)

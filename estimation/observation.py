@@ -27,6 +27,8 @@ import math
 
 import numpy as np
 
+from planetias.model.dynamics import PARAMETER_INDEX
+
 __all__ = ["EncoderObservation"]
 
 
@@ -139,7 +141,7 @@ class EncoderObservation:
             s = self.model.symbols
             x, p = s["x"], s["p"]
             i, j = self.carrier_rows()
-            speed = p[4] / self.model.ratio
+            speed = p[PARAMETER_INDEX["input_speed"]] / self.model.ratio
             theta = self.displacement_scale * x[i]
             rate = self.velocity_scale * x[j] / speed
             curvature = self.velocity_scale * self.model.rhs_expression[j] / speed
@@ -173,7 +175,7 @@ class EncoderObservation:
         eps, grad = self._crossing_function(angles.size)(angles[None, :], states, p)
         eps = np.asarray(eps.full()).ravel()
         grad = np.asarray(grad.full()).reshape(angles.size, -1).T  # (2n, m)
-        speed = float(p[4]) / self.model.ratio
+        speed = float(p[PARAMETER_INDEX["input_speed"]]) / self.model.ratio
         y = self.step * speed / (self.step + np.diff(eps))
         dy_deps = -(y**2) / (self.step * speed)  # d y_k / d eps_k (and minus at k - 1)
         return dy_deps * grad[:, 1:], -dy_deps * grad[:, :-1]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planetias.model.dynamics import PARAMETER_INDEX
 from planetias.model.simulation import SimulationError
 
 from .integration import LineIntegrators
@@ -74,9 +75,10 @@ class PeriodicModel:
         monodromy = phi[-1]
         multipliers = np.abs(np.linalg.eigvals(monodromy))
         if multipliers.max() >= 1.0:
+            damping = p[PARAMETER_INDEX["mesh_damping_ratio"]]
             raise SimulationError(
                 f"the periodic orbit is unstable at these parameters (largest Floquet "
-                f"multiplier {multipliers.max():.4g}; damping ratio {p[6]:.4g})"
+                f"multiplier {multipliers.max():.4g}; damping ratio {damping:.4g})"
             )
         return np.linalg.solve(np.eye(n) - monodromy, x_end[:, -1])
 
@@ -140,7 +142,9 @@ class PeriodicModel:
         self.evaluations += 1
         offset = self.observation.grid_offset(encoder_offset)
         orbit = self.orbit(p, offset, warm)
-        return self.phase_ias(orbit.states, p[4] / self.model.ratio, p, offset), orbit
+        return self.phase_ias(
+            orbit.states, p[PARAMETER_INDEX["input_speed"]] / self.model.ratio, p, offset
+        ), orbit
 
     def predict_from(self, ps: list, encoder_offsets: list, starts: list, periods: int):
         """IAS by phase at several parameter sets, each over ``periods`` from its start.
@@ -279,11 +283,11 @@ class PeriodicResiduals:
             if name == "ias_offset":
                 columns[:, i] = scale
                 continue
-            if name == "load_torque" and p0[5] > 0:
+            if name == "load_torque" and p0[PARAMETER_INDEX["load_torque"]] > 0:
                 # the equations are homogeneous in (state, load): the orbit scales with it
-                change = orbit.states * (scale / p0[5])
+                change = orbit.states * (scale / p0[PARAMETER_INDEX["load_torque"]])
                 columns[:, i] = self.periodic.phase_ias_change(orbit.states, change, p0, off0)
-                z[:, i] = orbit.start * (scale / p0[5])
+                z[:, i] = orbit.start * (scale / p0[PARAMETER_INDEX["load_torque"]])
                 continue
             if name == "encoder_offset":
                 # the windows slide along the orbit: the states move with d x / d phi

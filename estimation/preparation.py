@@ -146,7 +146,9 @@ def numerical_floor(identifier, p: np.ndarray, encoder_offset: float = 0.0) -> d
     base, orbit = identifier.periodic.predict(p, encoder_offset)
     moved, _ = identifier.periodic.predict(p, encoder_offset + turn * identifier.observation.step)
     integration = float(np.sqrt(np.mean((np.roll(moved, turn) - base) ** 2)))
-    first = identifier.periodic.phase_ias(orbit.states, p[4] / identifier.model.ratio)
+    first = identifier.periodic.phase_ias(
+        orbit.states, p[PARAMETER_INDEX["input_speed"]] / identifier.model.ratio
+    )
     second = float(np.sqrt(np.mean((base - first) ** 2)))
     observation = 0.2 * second
     return {

@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from planetias.model.dynamics import PARAMETER_INDEX
+
 from .integration import LineIntegrators
 from .observation import EncoderObservation
 from .periodic_fit import PeriodicModel, lines_per_period
@@ -55,7 +57,7 @@ def ideal_pulse_times(
     model = integrators.model
     obs = EncoderObservation(model, integrators.ppr)
     p = np.asarray(parameters, dtype=float)
-    omega_c = p[4] / model.ratio
+    omega_c = p[PARAMETER_INDEX["input_speed"]] / model.ratio
     step = 2.0 * math.pi / integrators.ppr
     offset = first_line * step + obs.grid_offset(encoder_offset)
     count = int(intervals) + 1

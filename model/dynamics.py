@@ -22,7 +22,21 @@ The symbolic parameters, in this order (see :data:`PARAMETER_NAMES`):
 ``load_torque``        load torque on the carrier                               [N m]
 ``mesh_damping_ratio`` xi_m of Eq. 7                                            [-]
 ``mesh_stiffness_factor`` factor on every mesh stiffness (1: the scenario's)    [-]
+``eccentricity_offset_a`` sun offset e cos(phase), a transmission error         [um]
+``eccentricity_offset_b`` e sin(phase)                                          [um]
 =====================  ======================================================  =========
+
+Look parameters up by name (:data:`PARAMETER_INDEX`), never by position: the offsets were
+appended after the others.
+
+Sun eccentricity enters in two independent ways (``condition.sun_eccentricity.model``):
+``eccentricity_a, _b`` are Eq. 14's stiffness modulation (``modulation``; for ``geometric``
+the centre offset [m] of the potential-energy stiffness change), and
+``eccentricity_offset_a, _b`` the transmission error of the offset sun on every sun-planet
+line of action (``transmission_error``; ``both`` sets the two pairs, at the same phase). The
+offset's transmission error is in every balance's equations whatever the scenario's model
+(zero unless its offset is), so identification can estimate it anywhere; see
+:meth:`PlanetaryModel._sun_transmission_error`.
 
 ``mesh_stiffness_factor`` is what identification uses to absorb what the scenario gets a
 little wrong about the meshes as a whole: the potential-energy stiffness of Eqs. 8-13 is
@@ -58,6 +72,8 @@ PARAMETER_NAMES = (
     "load_torque",
     "mesh_damping_ratio",
     "mesh_stiffness_factor",
+    "eccentricity_offset_a",
+    "eccentricity_offset_b",
 )
 
 PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
@@ -133,15 +149,30 @@ class PlanetaryModel:
                 from .tooth_fault import fault_loss_profile
 
                 loss, _ = fault_loss_profile(self.params.gearset, c.sun_fault)
-        a = b = 0.0
-        if c.sun_eccentricity is not None:
-            e = c.sun_eccentricity
-            size = e.depth if e.model == "modulation" else e.eccentricity
-            a, b = size * math.cos(e.phase), size * math.sin(e.phase)
+        depth = offset_um = phase = 0.0
+        e = c.sun_eccentricity
+        if e is not None:
+            phase = e.phase
+            if e.model in ("modulation", "both"):
+                depth = e.depth
+            elif e.model == "geometric":
+                depth = e.eccentricity  # the centre-distance route's (a, b) are in metres
+            if e.model in ("transmission_error", "both"):
+                offset_um = e.eccentricity * 1e6
         op = self.params.operating
-        return np.array(
-            [loss, a, b, tooth, op.input_speed, op.load_torque, self.params.damping.mesh, 1.0]
-        )
+        values = {
+            "stiffness_loss": loss,
+            "eccentricity_a": depth * math.cos(phase),
+            "eccentricity_b": depth * math.sin(phase),
+            "fault_tooth": tooth,
+            "input_speed": op.input_speed,
+            "load_torque": op.load_torque,
+            "mesh_damping_ratio": self.params.damping.mesh,
+            "mesh_stiffness_factor": 1.0,
+            "eccentricity_offset_a": offset_um * math.cos(phase),
+            "eccentricity_offset_b": offset_um * math.sin(phase),
+        }
+        return np.array([values[name] for name in PARAMETER_NAMES])
 
     def parameter_vector(self, **values: float) -> np.ndarray:
         """Nominal parameters with some replaced by name, e.g. ``stiffness_loss=0.2``."""
@@ -149,7 +180,7 @@ class PlanetaryModel:
         for name, value in values.items():
             if name not in PARAMETER_NAMES:
                 raise ValueError(f"parameter {name!r} is not one of {PARAMETER_NAMES}")
-            p[PARAMETER_NAMES.index(name)] = value
+            p[PARAMETER_INDEX[name]] = value
         return p
 
     # -- sizes -----------------------------------------------------------------------------
@@ -303,7 +334,10 @@ class PlanetaryModel:
         phi = ca.SX.sym("phi")
         x = ca.SX.sym("x", 2 * n)
         p = ca.SX.sym("p", len(PARAMETER_NAMES))
-        loss, ecc_a, ecc_b, tooth = (p[i] for i in range(4))
+        loss, ecc_a, ecc_b, tooth = (
+            p[PARAMETER_INDEX[name]]
+            for name in ("stiffness_loss", "eccentricity_a", "eccentricity_b", "fault_tooth")
+        )
         sun_k, ring_k = self.excitation.casadi_stiffness(phi, loss, ecc_a, ecc_b, tooth)
         dx, sun_f, ring_f = self._equations(phi, x, p, sun_k, ring_k)
         self.symbols = {"phi": phi, "x": x, "p": p}
@@ -330,7 +364,6 @@ class PlanetaryModel:
         """Scaled right-hand side and mesh forces for given mesh-stiffness expressions."""
         b = self.balance
         n = b.size
-        ecc_a, ecc_b = p[PARAMETER_INDEX["eccentricity_a"]], p[PARAMETER_INDEX["eccentricity_b"]]
         speed, torque = p[PARAMETER_INDEX["input_speed"]], p[PARAMETER_INDEX["load_torque"]]
         xi_m = p[PARAMETER_INDEX["mesh_damping_ratio"]]
         factor = p[PARAMETER_INDEX["mesh_stiffness_factor"]]
@@ -346,7 +379,7 @@ class PlanetaryModel:
             force = force - omega_c * ca.mtimes(ca.DM(b.gyroscopic), qdot)
             force = force - omega_c**2 * ca.mtimes(ca.DM(b.centripetal_stiffness), q)
             force = force + omega_c**2 * ca.DM(b.centrifugal_load)
-        error, error_rate = self._sun_transmission_error(phi, ecc_a, ecc_b, omega_c)
+        error, error_rate = self._sun_transmission_error(phi, p, omega_c)
         sun_f, ring_f = [], []
         for i in range(b.sun_deflection.shape[0]):
             gs, gr = ca.DM(b.sun_deflection[i]), ca.DM(b.ring_deflection[i])
@@ -384,32 +417,63 @@ class PlanetaryModel:
         slopes = ca.horzcat(*[ca.jacobian(a[:, j], k) for j in range(a.shape[1])])
         return ca.Function("state_matrix_parts", [s["p"]], [a0, slopes], ["p"], ["A0", "B"])
 
-    def _sun_transmission_error(self, phi, ecc_a, ecc_b, omega_c):
-        """A geometric sun eccentricity on each sun mesh's line of action [m], [m/s].
+    def _sun_transmission_error(self, phi, p, omega_c):
+        """The offset sun's transmission error on each sun mesh's line of action [m], [m/s].
 
-        Only where the balance gives the lines' directions (the translational-torsional
-        model) and the eccentricity is geometric (``(a, b) = e (cos, sin)(phase)`` [m]):
-        ``e sin(theta_rel + phase - psi_i + alpha_sp) = a sin(x_i) + b cos(x_i)`` with
-        ``x_i = theta_rel - (psi_i - alpha_sp)``, and its rate at ``theta_rel' = n_rel
-        Omega_c``. Zero otherwise (the torsional balances keep the paper's stiffness-only
-        eccentricity).
+        Derivation. Let the sun's geometric centre sit ``e`` off its bearing axis, in the
+        direction ``phase`` of the sun's own frame; in the carrier frame that direction is
+        ``theta_rel + phase`` with ``theta_rel = (Z_r/Z_s) phi`` the sun's rotation relative
+        to the carrier (Eq. 17), so the offset is ``e (cos, sin)(theta_rel + phase)``. The
+        sun-planet line of action of planet i touches the sun's base circle at the carrier-frame
+        angle ``beta_i = psi_i - alpha_sp`` (``alpha_sp`` the operating pressure angle) and
+        runs along the tangent ``d_i = (-sin beta_i, cos beta_i)``: that is the tangent along
+        which a positive (driving) sun rotation moves the contact point towards the planet,
+        since ``r_c e_r(psi_i) . d_i = r_c sin(alpha_sp) > 0``. A rigid displacement of the
+        sun's flank moves the contact by its projection on the line, so the mesh deflection
+        (compression positive, as ``r_bs th_s``) gains
+
+        ``delta_i = e (cos, sin)(theta_rel + phase) . d_i = e sin(theta_rel + phase - beta_i)``
+        ``        = a sin(x_i) + b cos(x_i)``, ``x_i = theta_rel - psi_i + alpha_sp``,
+
+        with ``(a, b) = e (cos phase, sin phase)``: linear in (a, b), smooth at e = 0. The
+        pressure angle shifts every planet's error by the same ``alpha_sp`` (a phase), and
+        the radial part of the offset, ``e cos(x_i)`` along the centre line, changes the
+        centre distance, not the deflection (it is the stiffness change of the ``geometric``
+        model and of Eq. 14). The rate follows at ``theta_rel' = (Z_r/Z_s) Omega_c`` and
+        enters the mesh damping with the deflection rate.
+
+        Sources of (a, b): ``eccentricity_offset_a, _b`` [um] in every balance (the torsional
+        ones hold the sun's centre on its axis, so the whole projection loads the meshes; in
+        the translational-torsional model the sun's bearing lets it orbit), plus, in the
+        translational-torsional model with the ``geometric`` eccentricity, its centre offset
+        ``eccentricity_a, _b`` [m] (that model's stiffness change and its transmission error).
         """
         b = self.balance
-        n = b.sun_deflection.shape[0]
-        if b.sun_line_angles is None or self.excitation.eccentricity_model != "geometric":
-            return [0.0] * n, [0.0] * n
+        pick = PARAMETER_INDEX
+        a_te = 1e-6 * p[pick["eccentricity_offset_a"]]
+        b_te = 1e-6 * p[pick["eccentricity_offset_b"]]
+        if (
+            self.params.options.dofs == "translational_torsional"
+            and self.excitation.eccentricity_model == "geometric"
+        ):
+            a_te = a_te + p[pick["eccentricity_a"]]
+            b_te = b_te + p[pick["eccentricity_b"]]
         g = self.params.gearset
         rate = g.ring_teeth / g.sun_teeth
         error, error_rate = [], []
         for angle in b.sun_line_angles:
             x = rate * phi - float(angle)
-            error.append(ecc_a * ca.sin(x) + ecc_b * ca.cos(x))
-            error_rate.append(rate * omega_c * (ecc_a * ca.cos(x) - ecc_b * ca.sin(x)))
+            error.append(a_te * ca.sin(x) + b_te * ca.cos(x))
+            error_rate.append(rate * omega_c * (a_te * ca.cos(x) - b_te * ca.sin(x)))
         return error, error_rate
 
     def static_initial_state(self, parameters: np.ndarray | None = None) -> np.ndarray:
         """Scaled state at rest in the static deflection for the load of ``parameters``."""
-        torque = self.params.operating.load_torque if parameters is None else parameters[5]
+        torque = (
+            self.params.operating.load_torque
+            if parameters is None
+            else parameters[PARAMETER_INDEX["load_torque"]]
+        )
         q = self.static_state(float(torque)).deflection
         return np.concatenate([q / self.q_ref, np.zeros(self.balance.size)])
 

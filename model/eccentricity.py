@@ -186,7 +186,9 @@ def eccentric_sun_planet_stiffness(
 ) -> np.ndarray:
     """Sun-planet mesh stiffness of every planet with an eccentric (and faulty) sun [N/m].
 
-    ``modulation``: the healthy or faulty stiffness times :func:`modulation_factor`.
+    ``modulation`` and ``both``: the healthy or faulty stiffness times
+    :func:`modulation_factor`; ``transmission_error``: unchanged (its excitation is a
+    displacement, not a stiffness).
     ``geometric``: the stiffness recomputed at ``levels`` centre distances spanning
     ``+-eccentricity`` and interpolated linearly in ``Delta a_i(phi)`` (no linearisation of
     the contact edges), plus the fault's change at the nominal centre distance.
@@ -201,7 +203,9 @@ def eccentric_sun_planet_stiffness(
     base = mesh_stiffness_per_planet(
         g, "sun_planet", phi, fault=fault, fillet_foundation=fillet_foundation
     )
-    if eccentricity.model == "modulation":
+    if eccentricity.model == "transmission_error":
+        return base  # a displacement excitation: the stiffness is the healthy or faulty one
+    if eccentricity.model in ("modulation", "both"):
         a, b = eccentricity.components
         factors = [modulation_factor(theta, psi, a, b) for psi in g.planet_angles]
         return base * np.asarray(factors)

@@ -302,7 +302,10 @@ def build_excitation(
             from . import tooth_fault
 
             _, profile = tooth_fault.fault_loss_profile(gearset, fault)
-    model = "modulation" if eccentricity is None else eccentricity.model
+    # the stiffness route: Eq. 14's modulation unless the centre distance is recomputed (the
+    # transmission error of the other models is in the equations, not in the stiffness)
+    geometric = eccentricity is not None and eccentricity.model == "geometric"
+    model = "geometric" if geometric else "modulation"
     return MeshExcitation(
         gearset,
         sun_pair,

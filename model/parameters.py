@@ -31,7 +31,7 @@ __all__ = [
 TORQUE_BALANCES = ("paper", "classical", "pin_compliant")
 MODEL_DOFS = ("torsional", "translational_torsional")
 FAULT_KINDS = ("uniform", "thickness", "spall")
-ECCENTRICITY_MODELS = ("modulation", "geometric")
+ECCENTRICITY_MODELS = ("modulation", "transmission_error", "both", "geometric")
 STIFFNESS_METHODS = ("potential_energy", "constant")
 
 
@@ -195,14 +195,21 @@ class SunEccentricity:
     ----------
     depth : float
         Modulation depth of the sun-planet stiffness [-] (Eq. 14 as intended:
-        ``k (1 + depth sin(theta_rel - psi_i + phase))``), in [0, 1).
+        ``k (1 + depth sin(theta_rel - psi_i + phase))``), in [0, 1), for ``modulation`` and
+        ``both``.
     phase : float
         Eccentricity phase [rad]: where the sun's centre is displaced, in the sun's frame.
-    model : {'modulation', 'geometric'}
-        ``modulation``: Eq. 14; ``geometric``: the centre distance of each sun-planet pair
-        changes by ``e cos(...)`` and the stiffness follows from the potential energy method.
+    model : {'modulation', 'transmission_error', 'both', 'geometric'}
+        ``modulation``: Eq. 14, a stiffness change only (the paper); ``transmission_error``:
+        the offset ``e`` projected on every sun-planet line of action, a displacement
+        excitation ``e sin(theta_rel + phase - psi_i + alpha_sp)`` in each mesh deflection
+        (:meth:`planetias.model.dynamics.PlanetaryModel._sun_transmission_error`); ``both``:
+        the two together at the same phase; ``geometric``: the centre distance of each
+        sun-planet pair changes by ``e cos(...)`` and the stiffness follows from the
+        potential energy method (with the transmission error in the translational-torsional
+        model only).
     eccentricity : float
-        Sun centre offset e [m] for ``model='geometric'``.
+        Sun centre offset e [m] for ``transmission_error``, ``both`` and ``geometric``.
     """
 
     depth: float = 0.0

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .dynamics import PlanetaryModel
+from .dynamics import PARAMETER_INDEX, PlanetaryModel
 from .parameters import SimulationSettings
 
 __all__ = [
@@ -439,8 +439,12 @@ class Simulator:
         from .modes import modal_analysis
 
         p = self._parameters(parameters)
-        growth = modal_analysis(self.model, mesh_damping_ratio=float(p[6])).damped_growth_rate
-        period_s = self.model.excitation_period / (float(p[4]) / self.model.ratio)
+        growth = modal_analysis(
+            self.model, mesh_damping_ratio=float(p[PARAMETER_INDEX["mesh_damping_ratio"]])
+        ).damped_growth_rate
+        period_s = self.model.excitation_period / (
+            float(p[PARAMETER_INDEX["input_speed"]]) / self.model.ratio
+        )
         exponent = growth * period_s
         if exponent > 30.0:
             estimate = np.array([math.exp(min(exponent, 700.0))])
@@ -557,7 +561,7 @@ class Simulator:
 
     def _solution(self, grid, x0, x, p, orbit, timings) -> Solution:
         model = self.model
-        speed = float(p[4])
+        speed = float(p[PARAMETER_INDEX["input_speed"]])
         q, qdot = model.unscale(x, speed)
         q0, _ = model.unscale(x0[:, None], speed)
         omega_c = speed / model.ratio

@@ -74,6 +74,11 @@ class TorqueBalance:
         Mesh damping coefficients per unit damping ratio (Eq. 7 over xi_m) [N s/m].
     symmetric : bool
         True when ``h = g`` for every mesh (a Lagrangian model).
+    sun_line_angles : ndarray (N,)
+        Angles ``beta_i = psi_i - alpha_sp`` at which the sun meshes' lines of action touch
+        the sun's base circle, in the carrier frame [rad]: an offset sun's transmission error
+        on line i is ``e sin(theta_rel + phase - beta_i)``
+        (:meth:`planetias.model.dynamics.PlanetaryModel._sun_transmission_error`).
     shaft_stiffness : ndarray (n, n) or None
         The sun and carrier shafts' springs alone (part of ``stiffness``), when they are not
         simply its diagonal entries at 'sun' and 'carrier' (the translational-torsional
@@ -86,10 +91,6 @@ class TorqueBalance:
     centrifugal_load : ndarray (n,) or None
         Generalised load per unit carrier speed squared (``m_p r_c`` on each planet's
         radial coordinate) [kg m].
-    sun_line_angles : ndarray (N,) or None
-        Directions ``psi_i - alpha_sp`` of the sun meshes' lines of action in the carrier
-        frame [rad], where a geometric sun eccentricity enters as a transmission error
-        (the translational-torsional model only).
     """
 
     name: str
@@ -106,11 +107,11 @@ class TorqueBalance:
     sun_planet_damping: float
     ring_planet_damping: float
     symmetric: bool
+    sun_line_angles: np.ndarray
     shaft_stiffness: np.ndarray | None = None
     gyroscopic: np.ndarray | None = None
     centripetal_stiffness: np.ndarray | None = None
     centrifugal_load: np.ndarray | None = None
-    sun_line_angles: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -290,4 +291,5 @@ def assemble_torque_balance(
         sun_planet_damping=c_sun,
         ring_planet_damping=c_ring,
         symmetric=variant != "paper",
+        sun_line_angles=np.asarray(g.planet_angles) - g.sun_planet_operating_pressure_angle,
     )

@@ -420,7 +420,7 @@ _TABLE: tuple[Key | Section, ...] = (
         ge=0,
         lt=1,
         default=0.0,
-        when=("condition.sun_eccentricity.model", ("modulation",)),
+        when=("condition.sun_eccentricity.model", ("modulation", "both")),
         doc="modulation depth of the sun-planet stiffness",
     ),
     _number(
@@ -434,9 +434,10 @@ _TABLE: tuple[Key | Section, ...] = (
     ),
     _choice(
         "condition.sun_eccentricity.model",
-        ("modulation", "geometric"),
+        ("modulation", "transmission_error", "both", "geometric"),
         default="modulation",
-        doc="Eq. 14 modulation or a geometric centre offset",
+        doc="Eq. 14 stiffness modulation, the offset's transmission error on the lines of "
+        "action, both, or the centre offset's potential-energy stiffness",
     ),
     _number(
         "condition.sun_eccentricity.eccentricity_um",
@@ -445,7 +446,7 @@ _TABLE: tuple[Key | Section, ...] = (
         ge=0,
         le=100_000,
         default=0.0,
-        when=("condition.sun_eccentricity.model", ("geometric",)),
+        when=("condition.sun_eccentricity.model", ("transmission_error", "both", "geometric")),
         doc="sun centre offset e",
     ),
     # -- simulation ---------------------------------------------------------------------------
