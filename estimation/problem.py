@@ -10,6 +10,7 @@ unknown                 reference           scale                bounds (physica
 ``stiffness_loss``      0                   1                    [0, 1]
 ``eccentricity_a, _b``  0                   1                    \\|(a, b)\\| <= 0.9
 ``fault_tooth``         0                   1 tooth              none (real-valued)
+``eccentricity_offset_a, _b`` 0             1 um                 +- 500 um each
 ``input_speed``         from the mean IAS   1e-3 of it [rad/s]   [0.5, 1.5] x reference
 ``load_torque``         the scenario's      0.1 of it [N m]      [0, 10] x reference
 ``mesh_damping_ratio``  0                   0.05                 [0.001, 0.3]
@@ -38,13 +39,19 @@ __all__ = [
     "CONDITION_UNKNOWNS",
     "DEFAULT_NUISANCE",
     "MAX_ECCENTRICITY",
+    "MAX_OFFSET_UM",
     "NUISANCE_UNKNOWNS",
+    "OFFSET_UNKNOWNS",
     "EstimationProblem",
     "Unknown",
 ]
 
 CONDITION_UNKNOWNS = ("stiffness_loss", "eccentricity_a", "eccentricity_b", "fault_tooth")
 """Unknowns that describe the gearbox's condition."""
+
+OFFSET_UNKNOWNS = ("eccentricity_offset_a", "eccentricity_offset_b")
+"""The sun offset's transmission error e (cos, sin)(phase) [um]: a condition too, estimated
+on request (the four candidates of :data:`CANDIDATES` use Eq. 14's modulation)."""
 
 NUISANCE_UNKNOWNS = (
     "input_speed",
@@ -81,11 +88,16 @@ CANDIDATES = {
 MAX_ECCENTRICITY = 0.9
 """Bound on the modulation depth ``|(a, b)|`` [-]."""
 
+MAX_OFFSET_UM = 500.0
+"""Bound on each component of the sun's offset [um]."""
+
 UNITS = {
     "stiffness_loss": "-",
     "eccentricity_a": "-",
     "eccentricity_b": "-",
     "fault_tooth": "tooth",
+    "eccentricity_offset_a": "um",
+    "eccentricity_offset_b": "um",
     "input_speed": "rad/s",
     "load_torque": "N m",
     "mesh_damping_ratio": "-",
@@ -102,7 +114,7 @@ class Unknown:
     Attributes
     ----------
     name : str
-        One of :data:`CONDITION_UNKNOWNS` or :data:`NUISANCE_UNKNOWNS`.
+        One of :data:`CONDITION_UNKNOWNS`, :data:`OFFSET_UNKNOWNS` or :data:`NUISANCE_UNKNOWNS`.
     reference, scale : float
         Offset and scale of the O(1) variable [unit of the value].
     lower, upper : float
@@ -160,7 +172,7 @@ class EstimationProblem:
 
     def __init__(self, model, ppr: int, unknowns, reference: dict):
         names = tuple(unknowns)
-        allowed = CONDITION_UNKNOWNS + NUISANCE_UNKNOWNS
+        allowed = CONDITION_UNKNOWNS + OFFSET_UNKNOWNS + NUISANCE_UNKNOWNS
         for name in names:
             if name not in allowed:
                 raise ValueError(f"unknown {name!r} is not one of {allowed}")
@@ -168,6 +180,8 @@ class EstimationProblem:
             raise ValueError(f"unknowns {names} repeat a name")
         if ("eccentricity_a" in names) != ("eccentricity_b" in names):
             raise ValueError("eccentricity_a and eccentricity_b are estimated together")
+        if len(set(OFFSET_UNKNOWNS) & set(names)) == 1:
+            raise ValueError(f"{OFFSET_UNKNOWNS} are estimated together")
         missing = [
             n for n in (*PARAMETER_NAMES, "encoder_offset", "ias_offset") if n not in reference
         ]
@@ -190,6 +204,8 @@ class EstimationProblem:
             return Unknown(name, 0.0, 1.0, -MAX_ECCENTRICITY, MAX_ECCENTRICITY, 1e-3, "-")
         if name == "fault_tooth":
             return Unknown(name, 0.0, 1.0, -math.inf, math.inf, 1e-3, "tooth")
+        if name in OFFSET_UNKNOWNS:
+            return Unknown(name, 0.0, 1.0, -MAX_OFFSET_UM, MAX_OFFSET_UM, 1e-2, "um")
         if name == "input_speed":
             speed = ref["input_speed"]
             return Unknown(name, speed, 1e-3 * speed, 0.5 * speed, 1.5 * speed, 1e-2, "rad/s")

@@ -264,6 +264,17 @@ class PlanetaryGearSet:
         blank bored to the standard diameter); ``"shifted"`` moves it with the shift.
     material : Material
         Gear material.
+    planet_clearance : float
+        Least gap between neighbouring planets' tip circles [m].
+    planet_position_errors : tuple of float
+        Angular position error of each planet on the carrier [rad], one per planet (empty:
+        equally spaced). They move the planets' angles ``psi_i``, hence their meshes'
+        phases and the lines of action; they break the in-phase cancellation of
+        sun-fixed excitations in the carrier torque.
+    mesh_phase_errors : tuple of float
+        Extra phase of each planet's sun-planet mesh [mesh cycles], one per planet (empty:
+        none): a planet's tooth indexing between its two meshes, or its assembly, a
+        fraction of a tooth off.
     """
 
     planets: int
@@ -281,6 +292,8 @@ class PlanetaryGearSet:
     ring_tip: str = "standard"
     material: Material = field(default_factory=Material)
     planet_clearance: float = 1e-3
+    planet_position_errors: tuple[float, ...] = ()
+    mesh_phase_errors: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("planets", "sun_teeth", "planet_teeth", "ring_teeth"):
@@ -301,6 +314,15 @@ class PlanetaryGearSet:
                 f"{self.planets} = {(self.sun_teeth + self.ring_teeth) / self.planets:.4g} is not "
                 "an integer, so the planets cannot be equally spaced"
             )
+        for name in ("planet_position_errors", "mesh_phase_errors"):
+            values = tuple(float(v) for v in getattr(self, name))
+            if values and len(values) != self.planets:
+                raise GearGeometryError(
+                    f"{name}={list(values)!r} must have one entry per planet ({self.planets})"
+                )
+            if not all(math.isfinite(v) and abs(v) < 0.5 for v in values):
+                raise GearGeometryError(f"{name}={list(values)!r} must be finite and below 0.5")
+            object.__setattr__(self, name, values)
         if len(self.masses) != 4 or not all(m > 0 for m in self.masses):
             raise GearGeometryError(f"masses={self.masses!r} kg must be four positive values")
         if self.ring_tip not in {"standard", "shifted"}:
@@ -465,8 +487,14 @@ class PlanetaryGearSet:
     # -- kinematics of the assembly --------------------------------------------------------
     @property
     def planet_angles(self) -> np.ndarray:
-        """Angular positions psi_i of the planets in the carrier frame [rad], i = 0..N-1."""
-        return 2.0 * np.pi * np.arange(self.planets) / self.planets
+        """Angular positions psi_i of the planets in the carrier frame [rad], i = 0..N-1.
+
+        Equally spaced, ``2 pi i / N``, plus :attr:`planet_position_errors`.
+        """
+        nominal = 2.0 * np.pi * np.arange(self.planets) / self.planets
+        if self.planet_position_errors:
+            return nominal + np.asarray(self.planet_position_errors)
+        return nominal
 
     @property
     def excitation_period(self) -> float:
@@ -489,7 +517,10 @@ class PlanetaryGearSet:
         planet 0's pitch point at phi = 0 (Parker and Lin 2004, J. Mech. Des. 126:365). The
         reference pair is at the pitch point where ``u`` is an integer.
         """
-        return np.mod(-self.sun_teeth * self.planet_angles / (2 * np.pi), 1.0)
+        phases = -self.sun_teeth * self.planet_angles / (2 * np.pi)
+        if self.mesh_phase_errors:
+            phases = phases + np.asarray(self.mesh_phase_errors)
+        return np.mod(phases, 1.0)
 
     @property
     def ring_planet_phases(self) -> np.ndarray:

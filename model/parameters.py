@@ -92,15 +92,29 @@ class ShaftSupports:
         Output shaft between the carrier and the load (brake).
     planet_pin_stiffness : float
         k_pi of Eq. 2: the planet shaft's bending stiffness [N/m], tangential to the carrier.
+    planet_pin_stiffnesses : tuple of float
+        Each planet's own k_pi [N/m] (an asymmetric carrier); empty: all
+        ``planet_pin_stiffness``.
     """
 
     sun: TorsionalShaft
     ring: TorsionalShaft
     carrier: TorsionalShaft
     planet_pin_stiffness: float
+    planet_pin_stiffnesses: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         _check_positive("planet_pin_stiffness", self.planet_pin_stiffness)
+        values = tuple(float(v) for v in self.planet_pin_stiffnesses)
+        for value in values:
+            _check_positive("planet_pin_stiffnesses entry", value)
+        object.__setattr__(self, "planet_pin_stiffnesses", values)
+
+    def pin_stiffness(self, planet: int) -> float:
+        """k_pi of planet ``planet`` (0-based) [N/m]."""
+        if self.planet_pin_stiffnesses:
+            return self.planet_pin_stiffnesses[planet]
+        return self.planet_pin_stiffness
 
 
 @dataclass(frozen=True)
@@ -399,6 +413,12 @@ class PlanetaryModelParameters:
     options: ModelOptions = field(default_factory=ModelOptions)
 
     def __post_init__(self) -> None:
+        pins = self.shafts.planet_pin_stiffnesses
+        if pins and len(pins) != self.gearset.planets:
+            raise ValueError(
+                f"planet_pin_stiffnesses={list(pins)!r} must have one entry per planet "
+                f"({self.gearset.planets})"
+            )
         fault = self.condition.sun_fault
         if fault is not None and fault.tooth >= self.gearset.sun_teeth:
             raise ValueError(

@@ -216,8 +216,8 @@ def assemble_torque_balance(
     c_rt = _shaft_damping(xi.torsional, k_rt, jr)
     jc_total = jc if variant == "paper" else jc + n_p * mp * rc**2
     c_ct = _shaft_damping(xi.torsional, k_ct, jc_total)
-    k_pin = sh.planet_pin_stiffness
-    c_pin = 2.0 * xi.planet_pin * math.sqrt(k_pin * mp)
+    k_pin = [sh.pin_stiffness(i) for i in range(n_p)]
+    c_pin = [2.0 * xi.planet_pin * math.sqrt(k * mp) for k in k_pin]
 
     mass = np.zeros((n, n))
     stiff = np.zeros((n, n))
@@ -243,8 +243,8 @@ def assemble_torque_balance(
             if R is not None:
                 gr[i, R] = -rr
                 hr[i, R] = -1.0
-            stiff[p, C] += k_pin * rc
-            damp[p, C] += c_pin * rc
+            stiff[p, C] += k_pin[i] * rc
+            damp[p, C] += c_pin[i] * rc
         load[S] = (1.0 / ratio) / rs
         load[C] = 1.0 / rc
     else:
@@ -267,8 +267,8 @@ def assemble_torque_balance(
                 gr[i, y] = -math.cos(g.ring_planet_operating_pressure_angle)
                 mass[y, y] = mp
                 mass[C, y] = mass[y, C] = mp * rc
-                stiff[y, y] = k_pin
-                damp[y, y] = c_pin
+                stiff[y, y] = k_pin[i]
+                damp[y, y] = c_pin[i]
         hs, hr = gs.copy(), gr.copy()
         load[S] = 1.0 / ratio
         load[C] = -1.0

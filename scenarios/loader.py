@@ -38,7 +38,7 @@ from planetias.model.parameters import (
     TorsionalShaft,
 )
 
-from .errors import ScenarioError
+from .errors import ScenarioError, show_value
 from .feasibility import check_meshing, check_record_memory
 from .overrides import apply_overrides, overridden_keys
 from .schema import to_si
@@ -184,6 +184,13 @@ _ATTRIBUTE_KEYS = {
     "poisson_ratio": "gearset.material.poisson_ratio",
     "sun_fault.tooth": "condition.sun_fault.tooth",
 }
+PER_PLANET_KEYS = (
+    "gearset.planet_position_error_deg",
+    "gearset.mesh_phase_error_cycles",
+    "model.planet_pin_stiffnesses_N_per_m",
+)
+"""Keys holding one value per planet (an empty list: the symmetric carrier)."""
+
 _MESSAGE_KEYS = (
     ("planets collide", "gearset.planets"),
     ("cannot be equally spaced", "gearset.teeth"),
@@ -256,6 +263,17 @@ def _build(
     def make(cls: type, key: str, **kwargs: Any) -> Any:
         return _construct(cls, key, source, document, **kwargs)
 
+    planets = _get(document, "gearset.planets")
+    for path in PER_PLANET_KEYS:
+        values = _get(document, path)
+        if values and len(values) != planets:
+            raise ScenarioError(
+                f"{path}: {show_value(list(values))} has {len(values)} entries, needs one per "
+                f"planet ({planets})",
+                source=source,
+                key=path,
+            )
+
     material = make(
         Material,
         "gearset.material",
@@ -280,6 +298,8 @@ def _build(
         ring_tip=si("gearset.ring_tip"),
         material=material,
         planet_clearance=si("gearset.planet_clearance_mm"),
+        planet_position_errors=si("gearset.planet_position_error_deg"),
+        mesh_phase_errors=si("gearset.mesh_phase_error_cycles"),
     )
     check_meshing(gearset, document, overridden, source)
     check_record_memory(document, overridden, source)
@@ -292,6 +312,7 @@ def _build(
         ring=_shaft(document, "ring", shear, source),
         carrier=_shaft(document, "carrier", shear, source),
         planet_pin_stiffness=si("model.planet_pin_stiffness_N_per_m"),
+        planet_pin_stiffnesses=si("model.planet_pin_stiffnesses_N_per_m"),
     )
     damping = make(
         DampingRatios,

@@ -57,8 +57,10 @@ class Key:
     ----------
     path : str
         Dotted path, e.g. ``"gearset.teeth.sun"``.
-    kind : {'int', 'float', 'bool', 'str', 'choice', 'stiffness'}
-        Value type; ``'stiffness'`` is a number >= 0 or the string ``'rigid'`` (infinite).
+    kind : {'int', 'float', 'floats', 'bool', 'str', 'choice', 'stiffness'}
+        Value type; ``'stiffness'`` is a number >= 0 or the string ``'rigid'`` (infinite);
+        ``'floats'`` a list of numbers, each within the bounds (per-planet values; the loader
+        checks there is one per planet).
     unit : str
         Unit of the value in the file (also spelled in the key's name).
     si : float
@@ -120,6 +122,10 @@ class Section:
 
 def _number(path: str, unit: str = "-", si: float = 1.0, **kw: Any) -> Key:
     return Key(path, "float", unit, si, **kw)
+
+
+def _numbers(path: str, unit: str = "-", si: float = 1.0, **kw: Any) -> Key:
+    return Key(path, "floats", unit, si, default=(), **kw)
 
 
 def _integer(path: str, **kw: Any) -> Key:
@@ -201,6 +207,21 @@ _TABLE: tuple[Key | Section, ...] = (
         nullable=True,
         doc="x_r; null = derived from the centre distance",
     ),
+    _numbers(
+        "gearset.planet_position_error_deg",
+        "deg",
+        _DEG,
+        ge=-10,
+        le=10,
+        doc="each planet's angular position error on the carrier ([]: equally spaced)",
+    ),
+    _numbers(
+        "gearset.mesh_phase_error_cycles",
+        "mesh cycles",
+        ge=-0.5,
+        le=0.5,
+        doc="extra phase of each planet's sun-planet mesh ([]: none)",
+    ),
     _choice(
         "gearset.ring_tip",
         ("standard", "shifted"),
@@ -271,6 +292,13 @@ _TABLE: tuple[Key | Section, ...] = (
         le=1e14,
         required=True,
         doc="k_pi of Eq. 2: planet shaft bending stiffness",
+    ),
+    _numbers(
+        "model.planet_pin_stiffnesses_N_per_m",
+        "N/m",
+        ge=1e3,
+        le=1e14,
+        doc="each planet's own k_pi (paper, pin_compliant; []: all planet_pin_stiffness_N_per_m)",
     ),
     # -- translational-torsional model (Lin and Parker 1999; model/translational.py) --------
     _choice(
@@ -578,6 +606,8 @@ def expectation(key: Key) -> str:
         return f"an integer {_range_text(key)}".rstrip()
     if key.kind == "float":
         return f"a number {_range_text(key)}".rstrip()
+    if key.kind == "floats":
+        return f"a list of numbers {_range_text(key)}, one per planet".replace("  ", " ")
     if key.kind == "stiffness":
         upper = f" and <= {key.le:g}" if key.le is not None else ""
         return f"a number >= 0{upper} or '{RIGID}'"
@@ -591,6 +621,8 @@ def expectation(key: Key) -> str:
 def to_si(path: str, value: Any) -> Any:
     """Convert a validated value of key ``path`` from the file's unit to SI."""
     key = KEYS[path]
+    if key.kind == "floats" and value is not None:
+        return tuple(v * key.si for v in value)
     if value is None or key.kind not in ("float", "stiffness"):
         return value
     if value == RIGID:

@@ -56,6 +56,15 @@ def check_value(key: Key, value: Any) -> tuple[Any, str | None]:
         if key.kind == "stiffness":
             return float(value), (None if value >= 0 and _in_range(key, value) else bad)
         return float(value), (None if _in_range(key, value) else bad)
+    if key.kind == "floats":
+        if not isinstance(value, (list, tuple)):
+            return value, bad
+        numbers = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        if len(numbers) != len(value) or not all(
+            math.isfinite(v) and _in_range(key, v) for v in numbers
+        ):
+            return value, bad
+        return tuple(float(v) for v in value), None
     if key.kind == "bool":
         return value, (None if isinstance(value, bool) else bad)
     if key.kind == "str":

@@ -21,10 +21,17 @@ import math
 import numpy as np
 import pytest
 
-from planetias.estimation import EstimationProblem, MeasuredIAS, multiple_shooting
+from planetias.estimation import (
+    EstimationProblem,
+    IdentificationSettings,
+    Identifier,
+    MeasuredIAS,
+    multiple_shooting,
+)
 from planetias.estimation.multiple_shooting import ShootingResiduals
 from planetias.estimation.periodic_fit import PeriodicResiduals
 from planetias.model.dynamics import PARAMETER_NAMES
+from planetias.scenarios.loader import load_scenario
 
 UNKNOWNS = (
     "stiffness_loss",
@@ -181,3 +188,37 @@ def test_multiple_shooting_jacobians_against_finite_differences(identifier, twin
             norm = np.linalg.norm(numeric)
             if norm > 1e-9:
                 assert np.linalg.norm(analytic - numeric) / norm < tolerance, i
+
+
+@pytest.fixture(scope="module")
+def asymmetric_identifier():
+    """The paper's set with planet 2 0.03 deg off: three equally spaced, in-phase planets
+    cancel the offset's transmission error in the carrier to first order (issue 12)."""
+    scenario = load_scenario(
+        "paper/healthy", overrides=["gearset.planet_position_error_deg=[0, 0.03, 0]"]
+    )
+    return Identifier(scenario.parameters, scenario.simulation, 2500, IdentificationSettings())
+
+
+def test_sun_offset_sensitivities_against_central_differences(asymmetric_identifier, twin):
+    """The transmission error's offset [um], about 5 um at 40 deg, on an asymmetric carrier
+    (the residuals' Jacobian does not depend on the data: the paper's twin serves)."""
+    identifier = asymmetric_identifier
+    data, _ = twin("healthy", intervals=2500, seed=4)
+    offsets = ("eccentricity_offset_a", "eccentricity_offset_b")
+    ref = reference_values(
+        identifier,
+        eccentricity_offset_a=5.0 * math.cos(0.7),
+        eccentricity_offset_b=5.0 * math.sin(0.7),
+    )
+    problem = EstimationProblem(identifier.model, 2500, offsets, ref)
+    average = data.periodic_average(identifier.lines)
+    res = PeriodicResiduals(problem, identifier.periodic, average, 0.0028)
+    theta = problem.theta_of(problem.reference)
+    reference = central_columns(identifier, problem, res.weights, theta)
+    jac = res.jacobian(theta)
+    for i, name in enumerate(offsets):
+        ref_column = reference[:, i]
+        assert np.linalg.norm(ref_column) > 1.0, name  # visible: well above the noise
+        error = np.linalg.norm(jac[:, i] - ref_column) / np.linalg.norm(ref_column)
+        assert error < 0.08, (name, error)

@@ -6,6 +6,7 @@ import copy
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from planetias.scenarios.errors import ScenarioError
@@ -245,3 +246,29 @@ def test_a_fault_whose_loss_comes_from_the_geometry_is_a_fault():
         "condition.sun_fault={kind: thickness, stiffness_loss: null, thickness_reduction_mm: 0}"
     ]
     assert load_scenario("paper/healthy", overrides=none).condition_label == "healthy"
+
+
+def test_per_planet_lists_need_one_entry_per_planet_and_echo_the_bad_value():
+    s = load_scenario(
+        "paper/healthy",
+        overrides=[
+            "gearset.planet_position_error_deg=[0.03, 0, -0.02]",
+            "gearset.mesh_phase_error_cycles=[0, 0.1, 0]",
+            "model.planet_pin_stiffnesses_N_per_m=[3e6, 3.3e6, 2.7e6]",
+        ],
+    )
+    g = s.parameters.gearset
+    np.testing.assert_allclose(
+        g.planet_angles - np.radians([0.0, 120.0, 240.0]), np.radians([0.03, 0, -0.02])
+    )
+    assert s.parameters.shafts.pin_stiffness(2) == 2.7e6
+    short = ["gearset.planet_position_error_deg=[0.03, 0]"]
+    with pytest.raises(
+        ScenarioError, match=r"\[0\.03, 0\.0\] has 2 entries, needs one per planet \(3\)"
+    ):
+        load_scenario("paper/healthy", overrides=short)
+    with pytest.raises(ScenarioError, match=r"= \[3000000.0, \"x\", 1\].*list of numbers") as error:
+        load_scenario(
+            "paper/healthy", overrides=['model.planet_pin_stiffnesses_N_per_m=[3e6, "x", 1]']
+        )
+    assert "\n" not in str(error.value)
