@@ -1,0 +1,192 @@
+"""Where the paper's discriminant holds: a map over sun offset x fault size (issue 12).
+
+The paper tells a localized sun-tooth fault from sun eccentricity by the kurtosis of the
+reconstructed carrier IAS (Eqs. 18-20, Table 3): it rises for a fault, not for an
+eccentricity. :func:`discriminant_map` puts that rule to the test over a grid of sun offsets
+e [um] and fault sizes (the stiffness loss of a uniform fault on sun tooth 0), for each torque
+balance and each eccentricity model:
+
+* ``transmission_error``: the offset projected on every sun-planet line of action
+  (:meth:`planetias.model.dynamics.PlanetaryModel._sun_transmission_error`);
+* ``modulation``: Eq. 14's stiffness modulation at the depth the offset gives through the
+  potential-energy stiffness' sensitivity to the centre distance,
+  ``depth = e |mean dk/da| / mean k`` (:func:`equivalent_depth_per_um`);
+* ``both``: the two at the same phase.
+
+Each cell is one periodic simulation of the scenario's record (one symbolic model per balance,
+the condition set through its parameter vector), analysed as ``planetias simulate`` does:
+raw and reconstructed kurtosis and the SER at 1x-3x the meshing order. The rule's verdict is
+"fault" when the reconstructed kurtosis exceeds
+:data:`planetias.diagnostics.verdict.IMPULSIVE_KURTOSIS` (4.5, the threshold of
+``planetias diagnose``); it is right when that matches whether the cell has a fault. No
+identification is run (``identify`` takes minutes a record; the map is diagnose-only).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+__all__ = ["BALANCES", "MODELS", "discriminant_map", "equivalent_depth_per_um", "map_table"]
+
+BALANCES = ("paper", "classical", "pin_compliant")
+MODELS = ("transmission_error", "modulation", "both")
+
+
+def equivalent_depth_per_um(scenario) -> float:
+    """Eq. 14 depth per micrometre of sun offset from the mean ``dk/da`` [1/um]."""
+    from planetias.model.eccentricity import sun_planet_stiffness_derivative
+    from planetias.model.excitation import build_excitation
+
+    p = scenario.parameters
+    slope = sun_planet_stiffness_derivative(
+        p.gearset, fillet_foundation=p.stiffness.fillet_foundation
+    ).series.mean
+    mean = build_excitation(p.gearset, p.stiffness).mean_sun_planet
+    return abs(slope) / mean * 1e-6
+
+
+def _cell_parameters(model, model_name, offset_um, loss, phase, depth_per_um):
+    values = {"stiffness_loss": loss, "fault_tooth": 0.0}
+    depth = offset_um * depth_per_um if model_name in ("modulation", "both") else 0.0
+    offset = offset_um if model_name in ("transmission_error", "both") else 0.0
+    values.update(
+        eccentricity_a=depth * math.cos(phase),
+        eccentricity_b=depth * math.sin(phase),
+        eccentricity_offset_a=offset * math.cos(phase),
+        eccentricity_offset_b=offset * math.sin(phase),
+    )
+    return model.parameter_vector(**values)
+
+
+def discriminant_map(
+    scenario,
+    offsets_um=(0.0, 5.0, 10.0, 20.0, 35.0, 50.0),
+    faults=(0.0, 0.05, 0.1, 0.2, 0.3, 0.5),
+    balances=BALANCES,
+    models=("transmission_error",),
+    phase_deg: float = 0.0,
+    progress=None,
+) -> dict:
+    """Kurtosis, SER and the paper rule's verdict over offset x fault, per balance and model.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The gear set, shafts, operating point, carrier asymmetries and record length; its own
+        condition is replaced cell by cell.
+    offsets_um : sequence of float
+        Sun offsets e [um].
+    faults : sequence of float
+        Stiffness losses of a uniform fault on sun tooth 0 [-].
+    balances, models : sequence of str
+        Torque balances (:data:`BALANCES`) and eccentricity models (:data:`MODELS`).
+    phase_deg : float
+        Offset phase [deg].
+    progress : callable, optional
+        ``progress(done, total)`` after each cell.
+
+    Returns
+    -------
+    dict
+        Plain JSON data: the grid, ``depth_per_um``, and under ``maps[balance][model]`` the
+        arrays (offset x fault) ``kurtosis_raw``, ``kurtosis_reconstructed``, ``ser`` (with a
+        last axis of three harmonics), ``rule_says_fault``, ``rule_right``, and the seconds
+        spent.
+    """
+    from planetias.diagnostics.verdict import IMPULSIVE_KURTOSIS
+    from planetias.model.simulation import SimulationError
+
+    from .simulation_report import SimulationRun, build_model, ias_analysis
+
+    for name in balances:
+        if name not in BALANCES:
+            raise ValueError(f"balance {name!r} is not one of {BALANCES}")
+    for name in models:
+        if name not in MODELS:
+            raise ValueError(f"eccentricity model {name!r} is not one of {MODELS}")
+    offsets = [float(v) for v in offsets_um]
+    losses = [float(v) for v in faults]
+    if any(v < 0 for v in offsets) or any(not 0 <= v < 1 for v in losses):
+        raise ValueError(f"offsets {offsets} must be >= 0 um and faults {losses} in [0, 1)")
+    phase = math.radians(phase_deg)
+    depth_per_um = equivalent_depth_per_um(scenario)
+    total = len(balances) * len(models) * len(offsets) * len(losses)
+    done = 0
+    maps: dict = {}
+    start = time.perf_counter()
+    for balance in balances:
+        chosen = scenario.with_overrides([f"model.torque_balance={balance}", "condition={}"])
+        model, simulator = build_model(chosen)
+        maps[balance] = {}
+        for model_name in models:
+            shape = (len(offsets), len(losses))
+            raw, rec = np.full(shape, np.nan), np.full(shape, np.nan)
+            ser = np.full((*shape, 3), np.nan)
+            errors = []
+            for i, e in enumerate(offsets):
+                for j, loss in enumerate(losses):
+                    p = _cell_parameters(model, model_name, e, loss, phase, depth_per_um)
+                    try:
+                        solution = simulator.run(parameters=p, floquet=False)
+                    except SimulationError as error:
+                        errors.append(f"offset {e:g} um, fault {loss:g}: {error}")
+                    else:
+                        run = SimulationRun(chosen, model, simulator, solution, 0.0)
+                        analysis = ias_analysis(run)
+                        raw[i, j] = analysis.kurtosis_raw
+                        rec[i, j] = analysis.kurtosis_reconstructed
+                        ser[i, j] = np.asarray(analysis.ser.values, dtype=float)[:3]
+                    done += 1
+                    if progress is not None:
+                        progress(done, total)
+            says_fault = rec > IMPULSIVE_KURTOSIS
+            has_fault = np.array(losses)[None, :] > 0
+            maps[balance][model_name] = {
+                "kurtosis_raw": raw.tolist(),
+                "kurtosis_reconstructed": rec.tolist(),
+                "ser": ser.tolist(),
+                "rule_says_fault": says_fault.tolist(),
+                "rule_right": (says_fault == has_fault).tolist(),
+                "errors": errors,
+            }
+    return {
+        "scenario": scenario.name,
+        "overrides": list(scenario.overrides),
+        "offsets_um": offsets,
+        "faults": losses,
+        "phase_deg": float(phase_deg),
+        "depth_per_um": depth_per_um,
+        "kurtosis_threshold": IMPULSIVE_KURTOSIS,
+        "rule": "fault when the reconstructed kurtosis exceeds the threshold",
+        "maps": maps,
+        "seconds": time.perf_counter() - start,
+    }
+
+
+def map_table(result: dict) -> str:
+    """A markdown table per balance and model: reconstructed kurtosis, SER 1x, right/wrong."""
+    lines = []
+    faults = result["faults"]
+    for balance, by_model in result["maps"].items():
+        for model_name, cells in by_model.items():
+            right = np.array(cells["rule_right"])
+            lines.append(
+                f"### {balance}, {model_name}: rule right in {int(right.sum())}/{right.size}"
+            )
+            lines.append("")
+            lines.append("| offset [um] \\ fault | " + " | ".join(f"{f:g}" for f in faults) + " |")
+            lines.append("|---" * (len(faults) + 1) + "|")
+            for i, e in enumerate(result["offsets_um"]):
+                row = []
+                for j in range(len(faults)):
+                    k = cells["kurtosis_reconstructed"][i][j]
+                    s1 = cells["ser"][i][j][0]
+                    mark = "ok" if cells["rule_right"][i][j] else "WRONG"
+                    row.append(f"{k:.2f} / {s1:.3g} {mark}")
+                lines.append(f"| {e:g} | " + " | ".join(row) + " |")
+            lines.append("")
+    lines.append("Cells: reconstructed kurtosis / SER at 1x mesh, and the paper rule's verdict.")
+    return "\n".join(lines) + "\n"
