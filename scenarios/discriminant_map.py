@@ -29,7 +29,14 @@ import time
 
 import numpy as np
 
-__all__ = ["BALANCES", "MODELS", "discriminant_map", "equivalent_depth_per_um", "map_table"]
+__all__ = [
+    "BALANCES",
+    "MODELS",
+    "discriminant_map",
+    "equivalent_depth_per_um",
+    "first_order_reach",
+    "map_table",
+]
 
 BALANCES = ("paper", "classical", "pin_compliant")
 MODELS = ("transmission_error", "modulation", "both")
@@ -93,8 +100,9 @@ def discriminant_map(
     dict
         Plain JSON data: the grid, ``depth_per_um``, and under ``maps[balance][model]`` the
         arrays (offset x fault) ``kurtosis_raw``, ``kurtosis_reconstructed``, ``ser`` (with a
-        last axis of three harmonics), ``rule_says_fault``, ``rule_right``, and the seconds
-        spent.
+        last axis of three harmonics), ``rule_says_fault``, ``rule_right``,
+        ``min_sun_mesh_force_N`` (negative: the linear model's mesh is in tension, a real one
+        would lose contact), and the seconds spent.
     """
     from planetias.diagnostics.verdict import IMPULSIVE_KURTOSIS
     from planetias.model.simulation import SimulationError
@@ -125,6 +133,7 @@ def discriminant_map(
             shape = (len(offsets), len(losses))
             raw, rec = np.full(shape, np.nan), np.full(shape, np.nan)
             ser = np.full((*shape, 3), np.nan)
+            least_force = np.full(shape, np.nan)
             errors = []
             for i, e in enumerate(offsets):
                 for j, loss in enumerate(losses):
@@ -139,6 +148,7 @@ def discriminant_map(
                         raw[i, j] = analysis.kurtosis_raw
                         rec[i, j] = analysis.kurtosis_reconstructed
                         ser[i, j] = np.asarray(analysis.ser.values, dtype=float)[:3]
+                        least_force[i, j] = solution.sun_mesh_force.min()
                     done += 1
                     if progress is not None:
                         progress(done, total)
@@ -150,6 +160,7 @@ def discriminant_map(
                 "ser": ser.tolist(),
                 "rule_says_fault": says_fault.tolist(),
                 "rule_right": (says_fault == has_fault).tolist(),
+                "min_sun_mesh_force_N": least_force.tolist(),
                 "errors": errors,
             }
     return {
@@ -190,3 +201,59 @@ def map_table(result: dict) -> str:
             lines.append("")
     lines.append("Cells: reconstructed kurtosis / SER at 1x mesh, and the paper rule's verdict.")
     return "\n".join(lines) + "\n"
+
+
+def first_order_reach(
+    scenario,
+    position_errors_deg=(0.0, 0.003, 0.01, 0.03, 0.1),
+    offset_um: float = 20.0,
+    balances=BALANCES,
+    phase_deg: float = 30.0,
+) -> dict:
+    """How far an offset sun's transmission error reaches the carrier on an asymmetric carrier.
+
+    Three identical, equally spaced planets cancel the transmission error in the carrier's
+    torque to first order; a position error ``d`` of planet 2 (``[0, d, 0]`` deg) breaks that.
+    For each balance and ``d``: the SER at 1x-3x mesh and the raw and reconstructed kurtosis
+    of a ``transmission_error`` eccentricity of ``offset_um`` alone, plus the healthy set's
+    reconstructed kurtosis at the same ``d`` (what the position error does by itself).
+
+    Returns
+    -------
+    dict
+        ``{balance: [{position_error_deg, ser, kurtosis_raw, kurtosis_reconstructed,
+        healthy_kurtosis_reconstructed, ias_peak_to_peak_rad_per_s}, ...]}``.
+    """
+    from .simulation_report import SimulationRun, build_model, ias_analysis
+
+    phase = math.radians(phase_deg)
+    out: dict = {}
+    for balance in balances:
+        out[balance] = []
+        for d in position_errors_deg:
+            chosen = scenario.with_overrides(
+                [
+                    f"model.torque_balance={balance}",
+                    "condition={}",
+                    f"gearset.planet_position_error_deg=[0, {float(d)!r}, 0]",
+                ]
+            )
+            model, simulator = build_model(chosen)
+            row = {"position_error_deg": float(d)}
+            for key, offset in (("healthy", 0.0), ("eccentric", offset_um)):
+                p = model.parameter_vector(
+                    eccentricity_offset_a=offset * math.cos(phase),
+                    eccentricity_offset_b=offset * math.sin(phase),
+                )
+                solution = simulator.run(parameters=p, floquet=False)
+                analysis = ias_analysis(SimulationRun(chosen, model, simulator, solution, 0.0))
+                if key == "healthy":
+                    row["healthy_kurtosis_reconstructed"] = float(analysis.kurtosis_reconstructed)
+                    continue
+                row["ser"] = [float(v) for v in np.asarray(analysis.ser.values)[:3]]
+                row["kurtosis_raw"] = float(analysis.kurtosis_raw)
+                row["kurtosis_reconstructed"] = float(analysis.kurtosis_reconstructed)
+                row["ias_peak_to_peak_rad_per_s"] = float(np.ptp(solution.carrier_ias))
+                row["min_sun_mesh_force_N"] = float(solution.sun_mesh_force.min())
+            out[balance].append(row)
+    return out

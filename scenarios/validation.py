@@ -64,7 +64,7 @@ def check_value(key: Key, value: Any) -> tuple[Any, str | None]:
             math.isfinite(v) and _in_range(key, v) for v in numbers
         ):
             return value, bad
-        return tuple(float(v) for v in value), None
+        return [float(v) for v in value], None
     if key.kind == "bool":
         return value, (None if isinstance(value, bool) else bad)
     if key.kind == "str":
@@ -246,6 +246,8 @@ def validate_document(
     for path, key in KEYS.items():
         if _parent(path) in active and not SECTIONS[_parent(path)].alternatives:
             value = values.get(path, key.default)
+            if key.kind == "floats" and path not in values:
+                value = list(key.default)  # the document holds lists, as YAML and JSON do
             if value is not None or key.nullable or key.required or key.when:
                 flat[path] = value
     for path, key in KEYS.items():

@@ -46,9 +46,9 @@ def test_document_round_trips(name):
     assert again.encoder == scenario.encoder
 
 
-def _common_text(name: str) -> str:
+def _common_text(name: str, folder: str = "paper") -> str:
     """The file without its name, description and condition block (which comes last)."""
-    text = (SCENARIO_DIR / "paper" / f"{name}.yaml").read_text(encoding="utf-8")
+    text = (SCENARIO_DIR / folder / f"{name}.yaml").read_text(encoding="utf-8")
     text = re.sub(r"^(name|description): .*\n", "", text, flags=re.M)
     head, _, _ = text.partition("\ncondition:")
     head = re.sub(r"(\n#[^\n]*)*\n?$", "", head)  # the comment that introduces the condition
@@ -78,6 +78,32 @@ def test_paper_files_agree_apart_from_their_condition():
         "sun_eccentricity": "eccentricity",
         "sun_fault_eccentricity": "both",
     }
+
+
+def test_realistic_files_agree_apart_from_their_condition():
+    """The realistic set (issue 12): the paper's gear set and operating point with a steel
+    pin, a consistent model, a transmission-error eccentricity, planet position errors and an
+    encoder with a line error."""
+    reference = _common_text("healthy", "realistic")
+    for name in PAPER:
+        assert _common_text(name, "realistic") == reference, name
+    labels = {name: load_scenario(f"realistic/{name}").condition_label for name in PAPER}
+    assert labels == {
+        "healthy": "healthy",
+        "sun_fault": "localized fault",
+        "sun_eccentricity": "eccentricity",
+        "sun_fault_eccentricity": "both",
+    }
+    s = load_scenario("realistic/sun_fault_eccentricity")
+    paper = load_scenario("paper/sun_fault_eccentricity")
+    p = s.parameters
+    assert p.gearset.planets == paper.gearset.planets and p.operating == paper.parameters.operating
+    assert p.options.dofs == "translational_torsional"
+    assert p.shafts.planet_pin_stiffness == 3.8e8
+    assert 0 < max(abs(math.degrees(v)) for v in p.gearset.planet_position_errors) < 0.1
+    ecc = p.condition.sun_eccentricity
+    assert ecc.model == "transmission_error" and 10e-6 <= ecc.eccentricity <= 50e-6
+    assert s.encoder.line_error_rms_rad > 0 and s.encoder.counter_clock_Hz is not None
 
 
 def test_paper_values_are_table_1():

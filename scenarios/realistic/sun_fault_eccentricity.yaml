@@ -1,0 +1,143 @@
+# The paper's gear set (Table 1) and operating point, built as a real one would be (issue 12):
+# a steel planet pin, a consistent (Lagrangian) model in which the sun sits on a bearing, an
+# eccentricity that is the sun's offset (a transmission error on every line of action, not a
+# stiffness change), planets a few hundredths of a degree off their nominal positions, and
+# an encoder with a line error. The paper's reproduction is paper/*.yaml, whose tuned values
+# (Eq. 14's depth 0.5, a 1e7 N/m pin for the literal Eqs. 1-4) are named there as such.
+# The four files realistic/*.yaml are identical apart from name, description and condition
+# (a test checks that). Units are in the key names; `planetias keys` lists every key.
+schema_version: 1
+name: realistic/sun_fault_eccentricity
+description: Table 1 gear set built as a real one, sun tooth 0 fault and a 20 um sun offset.
+
+gearset:
+  planets: 3
+  teeth:
+    sun: 21
+    planet: 31
+    ring: 84          # not 21 + 2*31 = 83: the ring-planet pair is not a standard pair (below)
+  module_mm: 1.5
+  pressure_angle_deg: 20.0
+  # ASSUMPTION: the paper gives no face width. 20 mm = 13.3 modules, inside the usual
+  # 8-16 m of spur gears, and plausible for a 2-4 kW, 75 N m gearbox (Section 6).
+  face_width_mm: 20.0
+  # Derived, not written here, so that other tooth counts (--set) stay consistent:
+  # null = the standard sun-planet distance m (Zs + Zp)/2 = 39 mm for Table 1, which is
+  # Table 1's carrier radius (15.75 + 23.25 mm, the sun's and planet's pitch radii).
+  center_distance_mm: null
+  profile_shift:
+    sun: null         # derived from the centre distance: 0 for Table 1 (standard sun)
+    planet: 0.0       # Table 1's planet radius 23.25 mm = m Zp/2: an unshifted planet
+    # Derived from the centre distance: at 39 mm an 84-tooth ring meets a 31-tooth planet
+    # only with a negative shift, about -0.46 for Table 1 (operating pressure angle about
+    # 16.7 deg on the ring-planet mesh, 20 deg on the sun-planet mesh).
+    ring: null
+  # The ring's tip (inner) circle stays at the standard r_r - m = 61.5 mm whatever its
+  # shift: a ring blank bored to the standard diameter.
+  ring_tip: standard
+  planet_clearance_mm: 1.0   # least tip-to-tip gap between neighbouring planets
+  # ASSUMPTION: carrier bores machined to a few hundredths of a degree (+-20 um of
+  # position at the 39 mm carrier radius is 0.03 deg). Three identical, equally spaced
+  # planets cancel a sun-fixed excitation in the carrier's torque to first order; these
+  # errors are what lets the sun's offset reach the carrier at all (docs/validation.md 7).
+  planet_position_error_deg: [0.0, 0.03, -0.02]
+  masses_kg:
+    sun: 2.12
+    planet: 0.32
+    ring: 0.58
+    carrier: 4.79
+  material:
+    youngs_modulus_GPa: 210.0   # Table 1: 2.1e5 MPa
+    poisson_ratio: 0.28
+
+shafts:
+  # null = G = E/(2(1 + nu)) = 82.03 GPa of the gear steel (the paper's G of Eq. 5 is not given).
+  shear_modulus_GPa: null
+  # ASSUMPTION (Eq. 5): the paper gives no shaft dimensions. Sun input shaft d = 20 mm:
+  # a usual shaft end of a 3 kW servo motor (Section 6); at 15 N m input torque its shear
+  # stress is 9.5 MPa. l = 150 mm: coupling plus bearing span between motor and sun.
+  # k_t = pi G d^4/(32 l) = 8.59e3 N m/rad.
+  sun:
+    diameter_mm: 20.0
+    length_mm: 150.0
+  # ASSUMPTION: the ring is "fixed in place on the gearbox" but keeps Eq. 3's degree of
+  # freedom on a stiff housing support: a flange held by 8 bolts on a 75 mm bolt-circle
+  # radius, each about 2e8 N/m in shear, gives 8 * 2e8 * 0.075^2 = 9e6, so 1e7 N m/rad
+  # (a few times the three ring meshes' torsional stiffness N k_rp r_b,r^2, so the ring's
+  # mode lies far above the 252 Hz mesh frequency).
+  ring:
+    torsional_stiffness_Nm_per_rad: 1.0e7
+  # ASSUMPTION (Eq. 5): carrier output shaft to the brake d = 30 mm (14 MPa at 75 N m),
+  # l = 150 mm. k_t = 4.35e4 N m/rad.
+  carrier:
+    diameter_mm: 30.0
+    length_mm: 150.0
+
+model:
+  # Lin and Parker's translational-torsional model: Lagrangian (every mesh force acts on
+  # both its members), and the sun's centre moves on its bearing, so an offset sun loads
+  # its meshes through the bearing instead of through a rigid axis (with the sun held on
+  # its axis, a 20 um offset puts the linear meshes in tension: docs/validation.md 7).
+  dofs: translational_torsional
+  torque_balance: pin_compliant   # not used by the translational-torsional model
+  # A 12 mm steel pin simply supported over a 30 mm span: 48 E I / L^3 = 3.8e8 N/m, here
+  # the planet bearing's stiffness in both directions.
+  planet_pin_stiffness_N_per_m: 3.8e8
+  bearings:
+    sun_N_per_m: 1.0e8      # ASSUMPTION: a deep-groove ball bearing's radial stiffness
+    ring_N_per_m: rigid     # the ring is bolted to the housing
+    carrier_N_per_m: 1.0e8
+
+damping:
+  # ASSUMPTION: the paper's Eqs. 6-7 need damping ratios it does not give; these are the
+  # values common in the gear dynamics literature.
+  torsional_ratio: 0.02     # xi_t, Eq. 6
+  mesh_ratio: 0.05          # xi_m, Eq. 7
+  planet_pin_ratio: 0.02    # ratio of c_pi (Eq. 2), like a shaft
+
+mesh_stiffness:
+  method: potential_energy  # Eqs. 8-13 (Section 3.1)
+  fillet_foundation: false  # the paper's Eqs. 8-13 have no fillet-foundation term
+  # ASSUMPTION: the paper fits a Fourier series in the angle without giving its length.
+  fourier_harmonics: 15     # harmonics of the mesh order
+  fault_harmonics: 300      # harmonics of the relative sun rotation for a faulty tooth
+
+operating:
+  input_speed_rpm: 900.0    # Section 4.1
+  load_torque_Nm: 75.0      # Section 4.1
+
+simulation:
+  integrator: cvodes
+  carrier_revolutions: 5.0  # Fig. 9: 5 carrier revolutions (31.4 rad)
+  rtol: 1.0e-8
+  atol: 1.0e-8
+  # Start on the periodic orbit (one excitation period = Zs/Zr = 1/4 carrier revolution
+  # for Table 1) instead of letting a transient from rest decay.
+  steady_state: periodic
+  jit: false
+
+encoder:
+  ppr: 2500                 # Section 6: 2500 PPR optical encoder on the carrier shaft
+  # ASSUMPTION: an 80 MHz edge-timing counter and a disc whose line spacing is off by
+  # 2 urad rms. The pattern is the disc's own (line_pattern_seed), the same in every
+  # recording, so a calibration can measure and remove it (diagnostics.line_calibration).
+  counter_clock_MHz: 80.0
+  line_error_urad_rms: 2.0
+  line_pattern_seed: 12
+  timing_jitter_ns: 2.0
+  ias_noise_rad_per_s: 0.0
+  seed: 0
+
+# ASSUMPTION: sun tooth 0 (it meets planet 0's pitch point at zero carrier angle) loses 30 %
+# of its pair's stiffness all along its engagement, as in paper/sun_fault.yaml.
+# ASSUMPTION: the sun's centre 20 um off its axis (a tolerance class of a ground sun and its
+# shaft), at 30 deg in the sun's frame, as a transmission error on the lines of action.
+condition:
+  sun_fault:
+    tooth: 0
+    kind: uniform
+    stiffness_loss: 0.3
+  sun_eccentricity:
+    model: transmission_error
+    eccentricity_um: 20.0
+    phase_deg: 30.0
