@@ -31,6 +31,7 @@ import numpy as np
 
 __all__ = [
     "BALANCES",
+    "TRANSLATIONAL",
     "MODELS",
     "discriminant_map",
     "equivalent_depth_per_um",
@@ -39,6 +40,8 @@ __all__ = [
 ]
 
 BALANCES = ("paper", "classical", "pin_compliant")
+TRANSLATIONAL = "translational_torsional"
+"""Also accepted as a balance: Lin and Parker's model (``model.dofs``), the sun on its bearing."""
 MODELS = ("transmission_error", "modulation", "both")
 
 
@@ -53,6 +56,12 @@ def equivalent_depth_per_um(scenario) -> float:
     ).series.mean
     mean = build_excitation(p.gearset, p.stiffness).mean_sun_planet
     return abs(slope) / mean * 1e-6
+
+
+def _balance_overrides(balance: str) -> list[str]:
+    if balance == TRANSLATIONAL:
+        return [f"model.dofs={TRANSLATIONAL}"]
+    return [f"model.torque_balance={balance}", "model.dofs=torsional"]
 
 
 def _cell_parameters(model, model_name, offset_um, loss, phase, depth_per_um):
@@ -89,7 +98,8 @@ def discriminant_map(
     faults : sequence of float
         Stiffness losses of a uniform fault on sun tooth 0 [-].
     balances, models : sequence of str
-        Torque balances (:data:`BALANCES`) and eccentricity models (:data:`MODELS`).
+        Torque balances (:data:`BALANCES`, or :data:`TRANSLATIONAL`) and eccentricity models
+        (:data:`MODELS`).
     phase_deg : float
         Offset phase [deg].
     progress : callable, optional
@@ -98,9 +108,10 @@ def discriminant_map(
     Returns
     -------
     dict
-        Plain JSON data: the grid, ``depth_per_um``, and under ``maps[balance][model]`` the
-        arrays (offset x fault) ``kurtosis_raw``, ``kurtosis_reconstructed``, ``ser`` (with a
-        last axis of three harmonics), ``rule_says_fault``, ``rule_right``,
+        Plain JSON data: the grid, ``depth_per_um`` (None without a stiffness model), and
+        under ``maps[balance][model]`` the arrays (offset x fault) ``kurtosis_raw``,
+        ``kurtosis_reconstructed``, ``ser`` (with a last axis of three harmonics),
+        ``rule_says_fault``, ``rule_right``,
         ``min_sun_mesh_force_N`` (negative: the linear model's mesh is in tension, a real one
         would lose contact), and the seconds spent.
     """
@@ -110,8 +121,8 @@ def discriminant_map(
     from .simulation_report import SimulationRun, build_model, ias_analysis
 
     for name in balances:
-        if name not in BALANCES:
-            raise ValueError(f"balance {name!r} is not one of {BALANCES}")
+        if name not in (*BALANCES, TRANSLATIONAL):
+            raise ValueError(f"balance {name!r} is not one of {(*BALANCES, TRANSLATIONAL)}")
     for name in models:
         if name not in MODELS:
             raise ValueError(f"eccentricity model {name!r} is not one of {MODELS}")
@@ -120,13 +131,14 @@ def discriminant_map(
     if any(v < 0 for v in offsets) or any(not 0 <= v < 1 for v in losses):
         raise ValueError(f"offsets {offsets} must be >= 0 um and faults {losses} in [0, 1)")
     phase = math.radians(phase_deg)
-    depth_per_um = equivalent_depth_per_um(scenario)
+    stiffness_models = {"modulation", "both"} & set(models)
+    depth_per_um = equivalent_depth_per_um(scenario) if stiffness_models else None
     total = len(balances) * len(models) * len(offsets) * len(losses)
     done = 0
     maps: dict = {}
     start = time.perf_counter()
     for balance in balances:
-        chosen = scenario.with_overrides([f"model.torque_balance={balance}", "condition={}"])
+        chosen = scenario.with_overrides([*_balance_overrides(balance), "condition={}"])
         model, simulator = build_model(chosen)
         maps[balance] = {}
         for model_name in models:
@@ -233,7 +245,7 @@ def first_order_reach(
         for d in position_errors_deg:
             chosen = scenario.with_overrides(
                 [
-                    f"model.torque_balance={balance}",
+                    *_balance_overrides(balance),
                     "condition={}",
                     f"gearset.planet_position_error_deg=[0, {float(d)!r}, 0]",
                 ]
