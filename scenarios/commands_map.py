@@ -52,7 +52,12 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--faults", type=_numbers, default=[0, 0.05, 0.1, 0.2, 0.3, 0.5], help="losses, a,b,c"
     )
-    parser.add_argument("--balances", type=_names, default=["paper", "classical", "pin_compliant"])
+    parser.add_argument(
+        "--balances",
+        type=_names,
+        default=["paper", "classical", "pin_compliant"],
+        help="torque balances, and translational_torsional (Lin-Parker, sun on its bearing)",
+    )
     parser.add_argument(
         "--models",
         type=_names,

@@ -31,8 +31,8 @@ import numpy as np
 
 __all__ = [
     "BALANCES",
-    "TRANSLATIONAL",
     "MODELS",
+    "TRANSLATIONAL",
     "discriminant_map",
     "equivalent_depth_per_um",
     "first_order_reach",
