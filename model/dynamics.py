@@ -57,6 +57,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from .brake import BRAKE
 from .excitation import MeshExcitation, build_excitation
 from .parameters import PlanetaryModelParameters
 from .torque_balance import TorqueBalance, assemble_torque_balance
@@ -311,6 +312,10 @@ class PlanetaryModel:
             "sun": load / self.ratio + spring["sun"],
             "carrier": load + out_sign * spring["carrier"],
         }
+        if BRAKE in b.dofs:  # the shaft's twist between carrier and disc carries the load
+            i, j = b.index("carrier"), b.index(BRAKE)
+            twist = q[:, j] - q[:, i]
+            out["carrier"] = b.load_per_torque[j] * b.stiffness[j, j] * twist
         if "ring" in b.dofs:
             out["ring"] = sh.ring.stiffness * q[:, b.index("ring")]
         return out
@@ -492,7 +497,7 @@ class PlanetaryModel:
         speed = self.params.operating.input_speed if input_speed is None else input_speed
         omega_c = speed / self.ratio
         planet = omega_c * (1.0 - g.ring_teeth / g.planet_teeth)
-        table = {"sun": speed, "ring": 0.0, "carrier": omega_c}
+        table = {"sun": speed, "ring": 0.0, "carrier": omega_c, BRAKE: omega_c}
         return np.array(
             [
                 0.0 if unit == "m" else table.get(d, planet if d.startswith("planet") else 0.0)

@@ -95,6 +95,10 @@ class ShaftSupports:
     planet_pin_stiffnesses : tuple of float
         Each planet's own k_pi [N/m] (an asymmetric carrier); empty: all
         ``planet_pin_stiffness``.
+    brake_inertia : float or None
+        ``None``: the carrier shaft's far end turns at the nominal output speed; a value: it
+        is a brake disc of this inertia [kg m^2] held by the load torque
+        (:mod:`planetias.model.brake`).
     """
 
     sun: TorsionalShaft
@@ -102,9 +106,12 @@ class ShaftSupports:
     carrier: TorsionalShaft
     planet_pin_stiffness: float
     planet_pin_stiffnesses: tuple[float, ...] = ()
+    brake_inertia: float | None = None
 
     def __post_init__(self) -> None:
         _check_positive("planet_pin_stiffness", self.planet_pin_stiffness)
+        if self.brake_inertia is not None:
+            _check_positive("brake_inertia", self.brake_inertia)
         values = tuple(float(v) for v in self.planet_pin_stiffnesses)
         for value in values:
             _check_positive("planet_pin_stiffnesses entry", value)

@@ -33,7 +33,9 @@ Conventions
 
 In every balance the sun's shaft ties it to the motor turning at the commanded speed, the
 ring's support ties it to the housing (``inf``: its DOF is removed) and the carrier's shaft
-ties it to the load's shaft end turning at the nominal output speed (Eq. 5 stiffnesses).
+ties it to the load's shaft end turning at the nominal output speed (Eq. 5 stiffnesses), or,
+with ``ShaftSupports.brake_inertia``, to a brake disc held by the load torque
+(:mod:`planetias.model.brake`).
 """
 
 from __future__ import annotations
@@ -181,9 +183,14 @@ def assemble_torque_balance(
         Mean mesh stiffnesses [N/m], for the mesh damping of Eq. 7.
     """
     if params.options.dofs == "translational_torsional":
-        from .translational import assemble_translational
+        from .translational import assemble_translational, lumped_set
 
-        return assemble_translational(params, mean_sun_k, mean_ring_k)
+        balance = assemble_translational(params, mean_sun_k, mean_ring_k)
+        if params.shafts.brake_inertia is None:
+            return balance
+        from .brake import with_brake
+
+        return with_brake(balance, params, lumped_set(params).torsional_damping[2])
     variant = params.options.torque_balance
     g = params.gearset
     n_p = g.planets
@@ -276,7 +283,7 @@ def assemble_torque_balance(
     j_ring = math.inf if R is None else jr
     c_sun = _mesh_damping_per_ratio(mean_sun_k, jp, rp, js, rs)
     c_ring = _mesh_damping_per_ratio(mean_ring_k, jp, rp, j_ring, rr)
-    return TorqueBalance(
+    balance = TorqueBalance(
         name=variant,
         dofs=tuple(dofs),
         dof_units=units,
@@ -293,3 +300,8 @@ def assemble_torque_balance(
         symmetric=variant != "paper",
         sun_line_angles=np.asarray(g.planet_angles) - g.sun_planet_operating_pressure_angle,
     )
+    if params.shafts.brake_inertia is None:
+        return balance
+    from .brake import with_brake
+
+    return with_brake(balance, params, c_ct)

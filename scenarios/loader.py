@@ -313,6 +313,7 @@ def _build(
         carrier=_shaft(document, "carrier", shear, source),
         planet_pin_stiffness=si("model.planet_pin_stiffness_N_per_m"),
         planet_pin_stiffnesses=si("model.planet_pin_stiffnesses_N_per_m"),
+        brake_inertia=si("shafts.brake_inertia_kg_m2"),
     )
     damping = make(
         DampingRatios,

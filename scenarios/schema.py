@@ -274,6 +274,15 @@ _TABLE: tuple[Key | Section, ...] = (
         nullable=True,
         doc="G of Eq. 5; null = E/(2(1 + nu)) of the gear material",
     ),
+    _number(
+        "shafts.brake_inertia_kg_m2",
+        "kg m^2",
+        gt=0,
+        le=1e6,
+        nullable=True,
+        doc="null: the carrier shaft's far end turns at the nominal speed; a value: a brake "
+        "disc of this inertia held by the load torque",
+    ),
     *_shaft("sun", "input shaft, motor to sun"),
     *_shaft("ring", "ring support in the housing"),
     *_shaft("carrier", "output shaft, carrier to brake"),
