@@ -31,7 +31,7 @@ __all__ = [
 TORQUE_BALANCES = ("paper", "classical", "pin_compliant")
 MODEL_DOFS = ("torsional", "translational_torsional")
 FAULT_KINDS = ("uniform", "thickness", "spall")
-ECCENTRICITY_MODELS = ("modulation", "geometric")
+ECCENTRICITY_MODELS = ("modulation", "transmission_error", "both", "geometric")
 STIFFNESS_METHODS = ("potential_energy", "constant")
 
 
@@ -92,15 +92,36 @@ class ShaftSupports:
         Output shaft between the carrier and the load (brake).
     planet_pin_stiffness : float
         k_pi of Eq. 2: the planet shaft's bending stiffness [N/m], tangential to the carrier.
+    planet_pin_stiffnesses : tuple of float
+        Each planet's own k_pi [N/m] (an asymmetric carrier); empty: all
+        ``planet_pin_stiffness``.
+    brake_inertia : float or None
+        ``None``: the carrier shaft's far end turns at the nominal output speed; a value: it
+        is a brake disc of this inertia [kg m^2] held by the load torque
+        (:mod:`planetias.model.brake`).
     """
 
     sun: TorsionalShaft
     ring: TorsionalShaft
     carrier: TorsionalShaft
     planet_pin_stiffness: float
+    planet_pin_stiffnesses: tuple[float, ...] = ()
+    brake_inertia: float | None = None
 
     def __post_init__(self) -> None:
         _check_positive("planet_pin_stiffness", self.planet_pin_stiffness)
+        if self.brake_inertia is not None:
+            _check_positive("brake_inertia", self.brake_inertia)
+        values = tuple(float(v) for v in self.planet_pin_stiffnesses)
+        for value in values:
+            _check_positive("planet_pin_stiffnesses entry", value)
+        object.__setattr__(self, "planet_pin_stiffnesses", values)
+
+    def pin_stiffness(self, planet: int) -> float:
+        """k_pi of planet ``planet`` (0-based) [N/m]."""
+        if self.planet_pin_stiffnesses:
+            return self.planet_pin_stiffnesses[planet]
+        return self.planet_pin_stiffness
 
 
 @dataclass(frozen=True)
@@ -172,6 +193,20 @@ class SunToothFault:
         for name in ("thickness_reduction", "spall_depth", "spall_width", "spall_length"):
             _check_positive(name, getattr(self, name), allow_zero=True)
 
+    @property
+    def present(self) -> bool:
+        """True when the tooth is actually damaged.
+
+        A given ``stiffness_loss`` decides; without one (a loss derived from the geometry) a
+        thickness reduction, or a spall of some width and length (its width alone narrows
+        the contact), is a fault.
+        """
+        if self.stiffness_loss is not None:
+            return self.stiffness_loss > 0
+        if self.kind == "thickness":
+            return self.thickness_reduction > 0
+        return self.spall_width > 0 and self.spall_length > 0
+
 
 @dataclass(frozen=True)
 class SunEccentricity:
@@ -181,14 +216,21 @@ class SunEccentricity:
     ----------
     depth : float
         Modulation depth of the sun-planet stiffness [-] (Eq. 14 as intended:
-        ``k (1 + depth sin(theta_rel - psi_i + phase))``), in [0, 1).
+        ``k (1 + depth sin(theta_rel - psi_i + phase))``), in [0, 1), for ``modulation`` and
+        ``both``.
     phase : float
         Eccentricity phase [rad]: where the sun's centre is displaced, in the sun's frame.
-    model : {'modulation', 'geometric'}
-        ``modulation``: Eq. 14; ``geometric``: the centre distance of each sun-planet pair
-        changes by ``e cos(...)`` and the stiffness follows from the potential energy method.
+    model : {'modulation', 'transmission_error', 'both', 'geometric'}
+        ``modulation``: Eq. 14, a stiffness change only (the paper); ``transmission_error``:
+        the offset ``e`` projected on every sun-planet line of action, a displacement
+        excitation ``e sin(theta_rel + phase - psi_i + alpha_sp)`` in each mesh deflection
+        (:meth:`planetias.model.dynamics.PlanetaryModel._sun_transmission_error`); ``both``:
+        the two together at the same phase; ``geometric``: the centre distance of each
+        sun-planet pair changes by ``e cos(...)`` and the stiffness follows from the
+        potential energy method (with the transmission error in the translational-torsional
+        model only).
     eccentricity : float
-        Sun centre offset e [m] for ``model='geometric'``.
+        Sun centre offset e [m] for ``transmission_error``, ``both`` and ``geometric``.
     """
 
     depth: float = 0.0
@@ -221,7 +263,7 @@ class Condition:
     @property
     def label(self) -> str:
         """One of 'healthy', 'localized fault', 'eccentricity', 'both'."""
-        fault = self.sun_fault is not None and (self.sun_fault.stiffness_loss or 0) > 0
+        fault = self.sun_fault is not None and self.sun_fault.present
         ecc = self.sun_eccentricity is not None and (
             self.sun_eccentricity.depth > 0 or self.sun_eccentricity.eccentricity > 0
         )
@@ -378,6 +420,12 @@ class PlanetaryModelParameters:
     options: ModelOptions = field(default_factory=ModelOptions)
 
     def __post_init__(self) -> None:
+        pins = self.shafts.planet_pin_stiffnesses
+        if pins and len(pins) != self.gearset.planets:
+            raise ValueError(
+                f"planet_pin_stiffnesses={list(pins)!r} must have one entry per planet "
+                f"({self.gearset.planets})"
+            )
         fault = self.condition.sun_fault
         if fault is not None and fault.tooth >= self.gearset.sun_teeth:
             raise ValueError(

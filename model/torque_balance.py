@@ -33,7 +33,9 @@ Conventions
 
 In every balance the sun's shaft ties it to the motor turning at the commanded speed, the
 ring's support ties it to the housing (``inf``: its DOF is removed) and the carrier's shaft
-ties it to the load's shaft end turning at the nominal output speed (Eq. 5 stiffnesses).
+ties it to the load's shaft end turning at the nominal output speed (Eq. 5 stiffnesses), or,
+with ``ShaftSupports.brake_inertia``, to a brake disc held by the load torque
+(:mod:`planetias.model.brake`).
 """
 
 from __future__ import annotations
@@ -74,6 +76,11 @@ class TorqueBalance:
         Mesh damping coefficients per unit damping ratio (Eq. 7 over xi_m) [N s/m].
     symmetric : bool
         True when ``h = g`` for every mesh (a Lagrangian model).
+    sun_line_angles : ndarray (N,)
+        Angles ``beta_i = psi_i - alpha_sp`` at which the sun meshes' lines of action touch
+        the sun's base circle, in the carrier frame [rad]: an offset sun's transmission error
+        on line i is ``e sin(theta_rel + phase - beta_i)``
+        (:meth:`planetias.model.dynamics.PlanetaryModel._sun_transmission_error`).
     shaft_stiffness : ndarray (n, n) or None
         The sun and carrier shafts' springs alone (part of ``stiffness``), when they are not
         simply its diagonal entries at 'sun' and 'carrier' (the translational-torsional
@@ -86,10 +93,6 @@ class TorqueBalance:
     centrifugal_load : ndarray (n,) or None
         Generalised load per unit carrier speed squared (``m_p r_c`` on each planet's
         radial coordinate) [kg m].
-    sun_line_angles : ndarray (N,) or None
-        Directions ``psi_i - alpha_sp`` of the sun meshes' lines of action in the carrier
-        frame [rad], where a geometric sun eccentricity enters as a transmission error
-        (the translational-torsional model only).
     """
 
     name: str
@@ -106,11 +109,11 @@ class TorqueBalance:
     sun_planet_damping: float
     ring_planet_damping: float
     symmetric: bool
+    sun_line_angles: np.ndarray
     shaft_stiffness: np.ndarray | None = None
     gyroscopic: np.ndarray | None = None
     centripetal_stiffness: np.ndarray | None = None
     centrifugal_load: np.ndarray | None = None
-    sun_line_angles: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -180,9 +183,14 @@ def assemble_torque_balance(
         Mean mesh stiffnesses [N/m], for the mesh damping of Eq. 7.
     """
     if params.options.dofs == "translational_torsional":
-        from .translational import assemble_translational
+        from .translational import assemble_translational, lumped_set
 
-        return assemble_translational(params, mean_sun_k, mean_ring_k)
+        balance = assemble_translational(params, mean_sun_k, mean_ring_k)
+        if params.shafts.brake_inertia is None:
+            return balance
+        from .brake import with_brake
+
+        return with_brake(balance, params, lumped_set(params).torsional_damping[2])
     variant = params.options.torque_balance
     g = params.gearset
     n_p = g.planets
@@ -215,8 +223,8 @@ def assemble_torque_balance(
     c_rt = _shaft_damping(xi.torsional, k_rt, jr)
     jc_total = jc if variant == "paper" else jc + n_p * mp * rc**2
     c_ct = _shaft_damping(xi.torsional, k_ct, jc_total)
-    k_pin = sh.planet_pin_stiffness
-    c_pin = 2.0 * xi.planet_pin * math.sqrt(k_pin * mp)
+    k_pin = [sh.pin_stiffness(i) for i in range(n_p)]
+    c_pin = [2.0 * xi.planet_pin * math.sqrt(k * mp) for k in k_pin]
 
     mass = np.zeros((n, n))
     stiff = np.zeros((n, n))
@@ -242,8 +250,8 @@ def assemble_torque_balance(
             if R is not None:
                 gr[i, R] = -rr
                 hr[i, R] = -1.0
-            stiff[p, C] += k_pin * rc
-            damp[p, C] += c_pin * rc
+            stiff[p, C] += k_pin[i] * rc
+            damp[p, C] += c_pin[i] * rc
         load[S] = (1.0 / ratio) / rs
         load[C] = 1.0 / rc
     else:
@@ -266,8 +274,8 @@ def assemble_torque_balance(
                 gr[i, y] = -math.cos(g.ring_planet_operating_pressure_angle)
                 mass[y, y] = mp
                 mass[C, y] = mass[y, C] = mp * rc
-                stiff[y, y] = k_pin
-                damp[y, y] = c_pin
+                stiff[y, y] = k_pin[i]
+                damp[y, y] = c_pin[i]
         hs, hr = gs.copy(), gr.copy()
         load[S] = 1.0 / ratio
         load[C] = -1.0
@@ -275,7 +283,7 @@ def assemble_torque_balance(
     j_ring = math.inf if R is None else jr
     c_sun = _mesh_damping_per_ratio(mean_sun_k, jp, rp, js, rs)
     c_ring = _mesh_damping_per_ratio(mean_ring_k, jp, rp, j_ring, rr)
-    return TorqueBalance(
+    balance = TorqueBalance(
         name=variant,
         dofs=tuple(dofs),
         dof_units=units,
@@ -290,4 +298,10 @@ def assemble_torque_balance(
         sun_planet_damping=c_sun,
         ring_planet_damping=c_ring,
         symmetric=variant != "paper",
+        sun_line_angles=np.asarray(g.planet_angles) - g.sun_planet_operating_pressure_angle,
     )
+    if params.shafts.brake_inertia is None:
+        return balance
+    from .brake import with_brake
+
+    return with_brake(balance, params, c_ct)
