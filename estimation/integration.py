@@ -13,7 +13,10 @@ Two kinds:
 * the *variational* integrator, ``[x0; I] -> [x; Phi]`` with the fundamental matrix
   ``Phi = dx/dx0`` integrated as part of the ODE (``Phi' = A Phi``), exact to the integrator's
   tolerance and free of casadi issue #4383 (wrong forward sensitivities with three or more
-  directions through CVODES). It is not JIT-compiled: gcc takes 24 s over its 156 states.
+  directions through CVODES). gcc takes 10-27 s over its 156 states, so the first process
+  that needs it interprets it while a detached process compiles it into the compiled cache
+  (:mod:`planetias.model.compiled_cache`); later processes load it compiled (0.26 s a period
+  against 0.70 s interpreted, measured on the paper's set).
 
 Casadi's own forward sensitivities are not used: one direction costs 3.7 times a plain
 integration here (measured), eight directions 25 times, where a finite difference costs one
@@ -86,7 +89,7 @@ class LineIntegrators:
     def variational(self, lines: int):
         """The variational integrator over ``lines`` lines (state ``[x; vec(Phi)]``)."""
         return self.simulator._integrator(
-            f"ident_variational_{int(lines)}", True, self.grid(lines), jit=False, shifted=True
+            f"ident_variational_{int(lines)}", True, self.grid(lines), jit=self.jit, shifted=True
         )
 
     def _map(self, lines: int, count: int):

@@ -21,6 +21,11 @@ folder and moves it over the entry with :func:`os.replace` (atomic within one fi
 so concurrent writers of the same entry leave one complete copy, and a reader sees either no
 entry or a whole one.
 
+A large integrator (:data:`BACKGROUND_STATES`, the 156-state variational integrator) is
+interpreted in the process that first needs it, while a detached process compiles its entry
+(one at a time: a ``.building`` marker created exclusively); the processes after it load it
+compiled.
+
 The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``, else
 ``~/.cache/planetias``; entries live in its ``compiled/`` subfolder and may be deleted at any
 time. Every hit, miss and fallback is logged on the logger ``planetias.model.compiled_cache``
@@ -37,6 +42,8 @@ import json
 import logging
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -44,11 +51,25 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["CACHE_ENV", "cache_folder", "compiled_integrator", "entry_path"]
+__all__ = [
+    "BACKGROUND_STATES",
+    "CACHE_ENV",
+    "cache_folder",
+    "compiled_integrator",
+    "entry_path",
+]
 
 #: Environment variable that names the cache folder (tests point it at a temporary folder).
 CACHE_ENV = "PLANETIAS_CACHE_DIR"
 
+#: From this many states on (the variational integrator: 156) the first build interprets and
+#: the compilation runs in a detached process (gcc took 10-27 s for it against 0.5-1.3 s for
+#: the 12-state integrator); later builds load the compiled entry.
+BACKGROUND_STATES = 100
+
+_JIT_OPTIONS = ("jit", "compiler", "jit_options")
+_BUILDERS: list = []  # background compilers started here (kept: a dropped Popen warns)
+_BUILDING_EXPIRY = 3600.0  # [s]
 _FORMAT = "planetias-compiled-integrator 1"
 _TEMP_PREFIX = ".tmp-"
 
@@ -147,6 +168,69 @@ def _write(path: Path, function) -> None:
         raise
 
 
+def _compile_in_background(path: Path, name, plugin, dae, t0, grid, options) -> bool:
+    """Start a detached process that compiles the entry (False: one already is).
+
+    A marker ``ENTRY.building``, created exclusively (``O_EXCL``: one creator wins), keeps a
+    second process from starting the same compilation; a marker older than
+    :data:`_BUILDING_EXPIRY` is taken to be a dead builder's and replaced.
+    """
+    marker = path.with_name(path.name + ".building")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with contextlib.suppress(FileNotFoundError):
+            if time.time() - marker.stat().st_mtime > _BUILDING_EXPIRY:
+                marker.unlink()
+        os.close(os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        return False
+    except OSError as error:
+        logger.warning("fallback: cannot compile %s in the background (%s)", name, error)
+        return False
+    rhs = ca.Function("dae", [dae["t"], dae["x"], dae["p"]], [dae["ode"]])
+    spec = {
+        "entry": str(path),
+        "marker": str(marker),
+        "name": name,
+        "plugin": plugin,
+        "t0": float(t0),
+        "grid": np.asarray(grid, dtype=float).tolist(),
+        "options": options,
+        "dae": rhs.serialize(),
+    }
+    handle, spec_path = tempfile.mkstemp(prefix=_TEMP_PREFIX, suffix=".json", dir=path.parent)
+    with os.fdopen(handle, "w") as stream:
+        json.dump(spec, stream)
+    _BUILDERS[:] = [b for b in _BUILDERS if b.poll() is None]
+    _BUILDERS.append(
+        subprocess.Popen(
+            [sys.executable, "-m", __name__, spec_path],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # outlives this process, untouched by its Ctrl-C
+        )
+    )
+    return True
+
+
+def _background_main(spec_path: str) -> None:
+    """The detached compiler: build the entry a spec file describes, then tidy up."""
+    spec = json.loads(Path(spec_path).read_text())
+    try:
+        rhs = ca.Function.deserialize(spec["dae"])
+        t, x, p = rhs.sx_in()
+        dae = {"t": t, "x": x, "p": p, "ode": rhs(t, x, p)}
+        options = {**spec["options"], "jit_serialize": "embed"}
+        grid = np.array(spec["grid"])
+        function = ca.integrator(spec["name"], spec["plugin"], dae, spec["t0"], grid, options)
+        _write(Path(spec["entry"]), function)
+    finally:
+        for leftover in (spec_path, spec["marker"]):
+            with contextlib.suppress(OSError):
+                os.unlink(leftover)
+
+
 def compiled_integrator(
     name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict
 ):
@@ -188,6 +272,15 @@ def compiled_integrator(
     if function is not None:
         logger.info("hit %s (%.3f s to load)", path.name, time.perf_counter() - start)
         return function
+    if dae["x"].numel() >= BACKGROUND_STATES:
+        started = _compile_in_background(path, name, plugin, dae, t0, grid, options)
+        logger.info(
+            "miss %s: interpreted in this process, %s",
+            path.name,
+            "compiling in the background" if started else "already compiling elsewhere",
+        )
+        interpreted = {k: v for k, v in options.items() if k not in _JIT_OPTIONS}
+        return ca.integrator(name, plugin, dae, t0, grid, interpreted)
     function = ca.integrator(name, plugin, dae, t0, grid, {**options, "jit_serialize": "embed"})
     compiled = time.perf_counter() - start
     try:
@@ -203,3 +296,7 @@ def compiled_integrator(
         return function
     logger.info("miss %s: compiled in %.2f s and stored", path.name, compiled)
     return function
+
+
+if __name__ == "__main__":
+    _background_main(sys.argv[1])

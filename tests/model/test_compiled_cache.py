@@ -139,3 +139,25 @@ def test_the_simulator_compiles_through_the_cache(cache, caplog):
     messages = [r.getMessage() for r in caplog.records if r.name == LOGGER]
     assert [m.split()[0] for m in messages] == ["miss", "hit"]
     assert compiled_cache.cache_folder() == cache
+
+
+def test_a_large_integrator_is_interpreted_now_and_compiled_in_the_background(
+    cache, caplog, monkeypatch
+):
+    import time
+
+    monkeypatch.setattr(compiled_cache, "BACKGROUND_STATES", 2)  # the oscillator counts
+    first, log = _build(caplog, _oscillator())
+    assert log == [log[0]] and "compiling in the background" in log[0]
+    np.testing.assert_allclose(first, _interpreted(_oscillator()), rtol=1e-7, atol=1e-9)
+    _, again = _build(caplog, _oscillator())  # while it compiles: no second compiler
+    assert "already compiling elsewhere" in again[0] or again[0].startswith("hit")
+    deadline = time.monotonic() + 60
+    while not list(cache.glob("osc-*.casadi")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    while list(cache.glob("*.building")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    later, log = _build(caplog, _oscillator())
+    assert log[0].startswith("hit")
+    np.testing.assert_allclose(later, first, rtol=1e-7, atol=1e-9)
+    assert sorted(p.suffix for p in cache.iterdir()) == [".casadi"]  # spec and marker gone
