@@ -57,8 +57,9 @@ def fit_figure(result, title: str = ""):
     top.plot(angle, curves["measured"] - mean, lw=0.7, color="0.35", label=f"measured ({what})")
     top.plot(angle, curves["predicted"] - mean, lw=0.8, color="C3", label=f"{result.verdict} model")
     top.set_ylabel("carrier IAS − mean [rad/s]")
-    top.legend(loc="upper right", fontsize=8)
-    top.set_title(title or f"identified: {result.verdict}")
+    # above the axes, so that it never covers the trace
+    top.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, fontsize=8, frameon=False)
+    top.set_title(title or f"identified: {result.verdict}", loc="left")
     bottom.plot(angle, curves["residual"], lw=0.6, color="C0")
     bottom.axhline(0.0, color="0.6", lw=0.5)
     bottom.set_ylabel("residual [rad/s]")
