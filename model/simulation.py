@@ -171,7 +171,9 @@ class Solution:
             first = times[whole - 1] - shift
         else:
             first = self._line_zero_time(step, omega_c)
-        return step / np.diff(np.concatenate([[first], times]))
+        speed = step / np.diff(np.concatenate([[first], times]))
+        speed.flags.writeable = False  # computed once and shared: nobody may edit it
+        return speed
 
     def _line_zero_time(self, step: float, omega_c: float) -> float:
         """When the line at ``carrier_angle[0] - step`` (0) passes, off the orbit [s].
