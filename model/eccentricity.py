@@ -4,7 +4,7 @@ Two routes, both at the sun's rotation relative to the carrier ``theta_rel = (Z_
 (``phi`` the carrier angle), with planet i at ``psi_i = 2 pi i / N`` in the carrier frame, so
 the planets' modulations are ``360/N`` degrees apart:
 
-``modulation`` (Eq. 14 as intended, DESIGN.md section 3)
+``modulation`` (Eq. 14 as intended, the paper's typo corrected)
     ``k_i = k_t(u_i) (1 + depth sin(theta_rel - psi_i + phase))``. The paper prints
     ``k_ti sin(f_s + phi_i)``, which would make the stiffness change sign; the intent is a
     modulation of depth ``depth``. Written with ``(a, b) = depth (cos phase, sin phase)`` it is

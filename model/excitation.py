@@ -9,8 +9,8 @@ simulated equations:
 * ``eccentricity_a``, ``eccentricity_b``: (a, b) = depth (cos phase, sin phase) of Eq. 14;
 * ``fault_tooth``: the faulty tooth's index, a real number (integers are physical teeth).
 
-Smoothness (DESIGN.md section 5): the healthy mesh stiffness is a Fourier series in the mesh
-angle, as in the paper (Section 3.1); the faulty pair's stiffness drop is the same truncated
+Smoothness (an adaptive integrator needs a smooth right-hand side): the healthy mesh stiffness
+is a Fourier series in the mesh angle, as in the paper (Section 3.1); the faulty pair's stiffness drop is the same truncated
 Fourier series over one relative sun revolution, tabulated and interpolated by a cubic
 B-spline so that its cost does not grow with the number of harmonics. Nothing inside the
 integrator branches.

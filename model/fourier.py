@@ -2,7 +2,8 @@
 
 The paper fits the time-varying mesh stiffness with a Fourier series in the angle and uses
 the fit as the dynamic excitation. A truncated series is smooth, which is what CVODES/IDAS
-need (DESIGN.md section 5: no ``if_else`` inside the integrator).
+need (no ``if_else`` inside the integrator: its step control needs a smooth right-hand
+side).
 
 * :class:`FourierSeries` ``f(x) = mean + sum_k cos_k cos(k w x) + sin_k sin(k w x)``,
   ``w = 2 pi / period``, fitted by least squares (:meth:`FourierSeries.fit`) or computed

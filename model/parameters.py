@@ -367,7 +367,7 @@ class BearingSupports:
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """Choice of torque balance and degrees of freedom (DESIGN.md section 4).
+    """Choice of torque balance and degrees of freedom (docs/tutorial-torque-balance.md).
 
     Parameters
     ----------

@@ -60,8 +60,8 @@ def hertz_stiffness(youngs_modulus: float, poisson_ratio: float, face_width) -> 
     """Hertzian contact stiffness of a steel pair, Eq. 8 with its typo corrected [N/m].
 
     ``k_h = pi E L / (4 (1 - nu^2))``: the paper prints ``(1 - nu^4)``; the Yang & Lin (1987)
-    expression it cites has ``nu^2`` (DESIGN.md section 3). ``face_width`` [m] may be an array
-    (reduced contact width over a spall).
+    expression it cites has ``nu^2`` (README, "Typos corrected"). ``face_width`` [m] may be an
+    array (reduced contact width over a spall).
     """
     return (
         np.pi
@@ -127,11 +127,11 @@ def closed_form_compliances(
 
     * Eq. 9 (bending): ``3 {1 + cos a1 [(a2 - a) sin a - cos a]}^2 (a2 - a) cos a /
       (2 E L [sin a + (a2 - a) cos a]^3)``; the paper puts the cube on ``2EL`` instead of on
-      the bracket (DESIGN.md section 3);
+      the bracket (README, "Typos corrected");
     * Eq. 10 (shear): ``1.2 (1 + nu) (a2 - a) cos a cos^2 a1 / (E L [sin a + (a2 - a) cos a])``
       as printed;
     * Eq. 11 (axial): ``(a2 - a) cos a sin^2 a1 / (2 E L [sin a + (a2 - a) cos a])``; the paper
-      cubes the bracket, the derivation gives the first power (DESIGN.md section 3).
+      cubes the bracket, the derivation gives the first power (README, "Typos corrected").
 
     Parameters
     ----------

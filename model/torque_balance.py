@@ -1,4 +1,6 @@
-"""The three torque balances of the planetary set as coupling matrices (DESIGN.md section 4).
+"""The three torque balances of the planetary set as coupling matrices.
+
+docs/tutorial-torque-balance.md teaches what differs between them.
 
 Each balance is described by its degrees of freedom, a constant inertia matrix, and for every
 mesh the *deflection vector* g (the mesh deflection along the line of action is ``g . q``

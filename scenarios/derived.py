@@ -2,7 +2,8 @@
 
 The profile shifts and centre distance the geometry derived, the operating pressure angles and
 contact ratios, the shaft stiffnesses of Eq. 5, the kinematics at the operating point and the
-excitation period (DESIGN.md section 5), and whether the record spans whole periods (section 6).
+excitation period, and whether the record spans whole periods (docs/architecture.md,
+Conventions).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@
 >>> s.parameters.condition.sun_fault.stiffness_loss
 0.2
 
-Units are converted here, once (DESIGN.md section 2). Errors raised by the model's own
+Units are converted here, once (docs/architecture.md, Conventions). Errors raised by the model's own
 validation while the dataclasses are built (``GearGeometryError``, ``ValueError``) come back as
 one-line :class:`~planetias.scenarios.schema.ScenarioError` naming the file and, where it can
 be told, the key.

@@ -292,7 +292,7 @@ _TABLE: tuple[Key | Section, ...] = (
         "model.torque_balance",
         ("paper", "classical", "pin_compliant"),
         required=True,
-        doc="torque balance (DESIGN.md section 4)",
+        doc="torque balance (docs/tutorial-torque-balance.md)",
     ),
     _number(
         "model.planet_pin_stiffness_N_per_m",

@@ -1,4 +1,4 @@
-"""What the carrier IAS can and cannot tell, measured on the paper's set (DESIGN.md section 7).
+"""What the carrier IAS can and cannot tell, measured on the paper's set.
 
 Tolerances: the symmetries are exact up to the integrator and the periodic orbit's
 forward shooting (4e-7 rad/s rms measured between equivalent configurations, against 4e-2

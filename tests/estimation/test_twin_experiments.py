@@ -6,7 +6,7 @@ starts healthy at the scenario's operating point, the condition unknown. "Within
 uncertainty" is asserted as within three standard deviations (the seeds are fixed; the
 coverage of the 95 % intervals over many seeds is ``benchmarks/identify.py``'s business), and
 an effect the verdict leaves out must have its true value, zero, inside the reported interval.
-The eccentricity phase is compared modulo 120 degrees (identical planets, DESIGN.md section 7).
+The eccentricity phase is compared modulo 120 degrees (identical planets).
 """
 
 from __future__ import annotations
