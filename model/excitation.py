@@ -10,9 +10,10 @@ simulated equations:
 * ``fault_tooth``: the faulty tooth's index, a real number (integers are physical teeth).
 
 Smoothness (an adaptive integrator needs a smooth right-hand side): the healthy mesh stiffness
-is a Fourier series in the mesh angle, as in the paper (Section 3.1); the faulty pair's stiffness drop is the same truncated
-Fourier series over one relative sun revolution, tabulated and interpolated by a cubic
-B-spline so that its cost does not grow with the number of harmonics. Nothing inside the
+is a Fourier series in the mesh angle, as in the paper (Section 3.1); the faulty pair's
+stiffness drop is the same truncated Fourier series over one relative sun revolution,
+tabulated and interpolated by a cubic B-spline so that its cost does not grow with the number
+of harmonics. Nothing inside the
 integrator branches.
 """
 
