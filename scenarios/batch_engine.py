@@ -191,7 +191,7 @@ def _client(workers: int, scheduler: str | None, processes: bool):
         n_workers=workers,
         threads_per_worker=1,
         processes=processes,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.ERROR,
     )
     return Client(cluster), cluster

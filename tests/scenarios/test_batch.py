@@ -150,7 +150,7 @@ def test_batch_command_on_a_scheduler_the_test_starts(tmp_path, recordings, caps
     )
     out = tmp_path / "out"
     with LocalCluster(
-        n_workers=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
+        n_workers=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=":0"
     ) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         code = main(["batch", "--manifest", manifest, "--out", str(out), "--diagnose-only",
