@@ -421,6 +421,11 @@ class PlanetaryModelParameters:
 
     def __post_init__(self) -> None:
         pins = self.shafts.planet_pin_stiffnesses
+        if pins and self.options.dofs == "translational_torsional":
+            raise ValueError(
+                f"planet_pin_stiffnesses={list(pins)!r} apply to the torsional balances; the "
+                "translational-torsional model has one planet bearing stiffness"
+            )
         if pins and len(pins) != self.gearset.planets:
             raise ValueError(
                 f"planet_pin_stiffnesses={list(pins)!r} must have one entry per planet "

@@ -196,6 +196,8 @@ _MESSAGE_KEYS = (
     ("cannot be equally spaced", "gearset.teeth"),
     ("from its profile shifts", "gearset.profile_shift"),
     ("contact ratio", "gearset"),
+    ("planet_pin_stiffnesses", "model.planet_pin_stiffnesses_N_per_m"),
+    ("brake_inertia", "shafts.brake_inertia_kg_m2"),
 )
 
 
