@@ -818,14 +818,17 @@ def scenario_orders(scenario):
 
 
 def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool, full: bool = False):
-    """The IAS noise by kind (white, fixed in angle, drift) of a processed recording, said on
-    stderr unless quiet: as a dict (the ``NoiseByKind`` itself with ``full``); None for fewer
-    than two revolutions."""
+    """The IAS noise by kind (white, fixed in angle, drift) of a processed recording (its
+    edges as ``--encoder`` corrected them, unless the calibration left the gear orders alone),
+    said on stderr unless quiet: as a dict (the ``NoiseByKind`` itself with ``full``); None
+    for fewer than two revolutions."""
     from planetias.diagnostics import noise_by_kind
 
     values, clock = processed.recording.counter_values
     train = processed.report.times if processed.report.repaired else values
-    if processed.corrected_times is not None:
+    if processed.corrected_times is not None and processed.encoder.calibration.separated:
+        # a calibration that left the gear orders alone left the pattern whole there: what
+        # the uncorrected neighbours of a gear order show is what it holds
         train, clock = processed.corrected_times, None
     if len(train) < 2 * processed.ppr + 1:
         return None

@@ -1,0 +1,159 @@
+"""``encoder-calibrate`` and ``--encoder``: recorded files, bad calibration files, wrong PPR."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from planetias.diagnostics.line_calibration import LineCalibration
+from planetias.estimation import MeasuredIAS, assess_recording
+from planetias.scenarios.cli import main
+from planetias.scenarios.commands_recording import (
+    gear_protected_orders,
+    noise_report,
+    process_pulses,
+)
+from planetias.scenarios.encoder_calibration_file import (
+    calibration_document,
+    read_encoder_calibration,
+)
+from planetias.scenarios.loader import load_scenario
+from planetias.scenarios.recording_io import read_recording
+
+ENCODER = [
+    "encoder.line_error_urad_rms=20",
+    "encoder.line_pattern_seed=4",
+    "encoder.timing_jitter_ns=5",
+    "encoder.counter_clock_MHz=80",
+    "simulation.carrier_revolutions=3",
+]
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def record(folder, name, condition, seed, *overrides):
+    path = folder / name
+    sets = [x for o in (*ENCODER, *overrides) for x in ("--set", o)]
+    assert (
+        main(["record", f"paper/{condition}", *sets, "--seed", str(seed), "--out", str(path), "-q"])
+        == 0
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """A no-load recording of the healthy set, a fault at 75 N m (both ``planetias record``,
+    3 revolutions, one disc), and the calibration from the first."""
+    folder = tmp_path_factory.mktemp("calibration")
+    no_load = record(folder, "noload.npz", "healthy", 1, "operating.load_torque_Nm=0")
+    fault = record(folder, "fault.npz", "sun_fault", 2)
+    calibration = folder / "cal.json"
+    code = main(
+        ["encoder-calibrate", str(no_load), "--scenario", "paper/healthy", "--load-torque", "0",
+         "--out", str(calibration), "-q"]
+    )  # fmt: skip
+    assert code == 0
+    return no_load, fault, calibration
+
+
+@pytest.mark.slow
+def test_encoder_raises_the_snr_at_order_12_of_a_recorded_fault(recorded):
+    _, fault, calibration = recorded
+    doc = json.loads(calibration.read_text())
+    assert doc["method"] == "no-load" and doc["separated"] and doc["version"] == 1
+    scenario = load_scenario("paper/sun_fault")
+    protect = gear_protected_orders(scenario, 2500)
+    snr = {}
+    for encoder in (None, str(calibration)):
+        recording = read_recording(str(fault))
+        processed = process_pulses(recording, 2500, encoder=encoder, protect_orders=protect)
+        noise = noise_report(processed, protect, quiet=True, full=True)
+        speed = processed.ias.speed
+        data = MeasuredIAS(speed, 3 + np.arange(speed.size), 2500, "fault", noise)
+        quality = assess_recording(data, 625, 12.0, 84.0)
+        snr[encoder is not None] = quality
+    before, after = snr[False], snr[True]
+    # the fixed pattern limits at order 12 before, the white noise after
+    assert before.limiting_noise == "fixed pattern" and after.limiting_noise == "white noise"
+    assert not before.identifiable and "encoder-calibrate" in before.reason
+    assert after.snr_abnormal > 3 * before.snr_abnormal and after.identifiable
+
+
+def test_equal_loads_do_not_separate_the_gear_orders(recorded, tmp_path, capsys):
+    _, fault, _ = recorded
+    out = tmp_path / "same.json"
+    code, text, _ = run(
+        capsys, "encoder-calibrate", fault, fault, "--scenario", "paper/healthy", "--out", out,
+        "--json",
+    )  # fmt: skip
+    assert code == 0
+    doc = json.loads(text)
+    assert doc["method"] == "equal loads" and doc["separated"] is False
+    assert doc["separation_gain"] is None
+    # the same file twice: the two agree exactly away from the gear orders
+    assert doc["residual_ratio"] == pytest.approx(0.0, abs=1e-9)
+    code, _, err = run(capsys, "ias", fault, "--encoder", out, "--out", tmp_path / "i.npz")
+    assert code == 0 and "did not separate the gear orders" in err
+
+
+def _document(ppr: int) -> dict:
+    calibration = LineCalibration(
+        line_errors=np.zeros(ppr),
+        line_errors_std=np.full(ppr, 1e-8),
+        ppr=ppr,
+        method="no-load",
+        separated=True,
+        gear_orders=np.array([4, 8]),
+        separation_gain=1.0,
+        residual_ratio=None,
+    )
+    return calibration_document(calibration, recordings=[])
+
+
+def test_a_calibration_of_another_ppr_is_refused_naming_both(recorded, tmp_path, capsys):
+    _, fault, _ = recorded
+    path = tmp_path / "other.json"
+    path.write_text(json.dumps(_document(1000)))
+    code, _, err = run(capsys, "ias", fault, "--encoder", path, "--out", tmp_path / "i.npz")
+    assert code == 2 and err.count("\n") == 1
+    assert "ppr=1000 encoder" in err and "has ppr=2500" in err and str(path) in err
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: "{not json", "not JSON (line 1"),
+        (lambda d: {**d, "format": "other"}, "field 'format' must be"),
+        (lambda d: {**d, "version": 2}, "field 'version' is 2; this planetias reads 1"),
+        (lambda d: {**d, "line_errors_rad": [0.0] * 15}, "a list of ppr=16 numbers, got 15"),
+        (lambda d: {**d, "line_errors_std_rad": [-1] * 16}, "[0]=-1 must be finite and >= 0"),
+        (lambda d: {**d, "line_errors_rad": ["x"] * 16}, "rad'[0]='x' is not a number"),
+        (lambda d: {**d, "method": "guess"}, "field 'method'='guess' is not one of"),
+        (lambda d: {**d, "separated": "yes"}, "field 'separated'='yes' must be true or false"),
+    ],
+)  # fmt: skip
+def test_a_bad_calibration_file_is_one_line_naming_file_and_field(tmp_path, edit, message):
+    path = tmp_path / "cal.json"
+    changed = edit(_document(16))
+    path.write_text(changed if isinstance(changed, str) else json.dumps(changed))
+    with pytest.raises(ValueError, match=re.escape(message)) as error:
+        read_encoder_calibration(str(path))
+    assert "\n" not in str(error.value) and str(path) in str(error.value)
+
+
+def test_a_bad_calibration_file_exits_2(recorded, tmp_path, capsys):
+    _, fault, _ = recorded
+    path = tmp_path / "bad.json"
+    path.write_text('{"format": "planetias encoder calibration", "version": 1, "ppr": 2500}')
+    code, _, err = run(
+        capsys, "identify", fault, "--scenario", "paper/healthy", "--encoder", path, "-q"
+    )
+    assert code == 2 and err.count("\n") == 1 and "field 'line_errors_rad'" in err
