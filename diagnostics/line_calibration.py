@@ -13,7 +13,12 @@ apart there (:mod:`.line_spacing`). What separates them physically:
   no-load recording shows the pattern alone;
 * **loads**: the gears' relative signature grows in proportion to the load (5 N m: 0.0666 of
   the 75 N m one at order 12), the pattern does not, so two recordings at different loads
-  solve, order by order, ``Q_i = P + L_i G`` for the pattern ``P``;
+  solve, order by order, ``Q_i = P + L_i G`` for the pattern ``P``. Not quite: the carrier
+  winds up against the meshes with the load, and the response moves along the lines (on the
+  paper's set 6e-5 rad from 25 to 75 N m, 4.4 degrees at order 1156 where the aliased mesh
+  harmonics hold 2.7e-3 of the speed); two loads leave that as a bias (3 times a 10-revolution
+  calibration's noise there). Three or more loads fit ``Q_i = P + L_i G + L_i^2 H``, which
+  absorbs it to first order, at sqrt(19) times one recording's noise for loads 1/3, 2/3, 1;
 * **speeds** at one load do **not** separate them: below the resonances the gears' response is
   quasi-static, fixed in angle like the pattern (at 600 and 900 r/min and 75 N m the paper's
   set's relative signature differs by 0.3 % at order 12, 6 % at order 84). Recordings at equal
@@ -146,9 +151,9 @@ class LineCalibration:
     ppr : int
         Pulses per revolution.
     method : str
-        ``'no-load'`` (a recording at zero load shows the pattern alone), ``'loads'`` (two or
-        more loads: the gears' response in proportion to the load), or ``'equal loads'`` (the
-        gear orders not separated, left uncorrected).
+        ``'no-load'`` (a recording at zero load shows the pattern alone), ``'loads'`` (two
+        loads: the gears' response in proportion to the load; three or more: a quadratic in
+        it), or ``'equal loads'`` (the gear orders not separated, left uncorrected).
     separated : bool
         Whether the pattern at the gear orders was estimated.
     gear_orders : ndarray of int
@@ -220,8 +225,9 @@ def calibrate_line_errors(
     Notes
     -----
     Away from the gear orders every recording shows the pattern ``P`` alone: the estimate is
-    their inverse-variance weighted mean. At a gear order ``Q_i = P + L_i G`` is solved by
-    weighted least squares for ``P`` and ``G`` (one no-load recording alone: ``P = Q_0``).
+    their inverse-variance weighted mean. At a gear order ``Q_i = P + L_i G`` (two distinct
+    loads; ``+ L_i^2 H`` with three or more) is solved by weighted least squares (one no-load
+    recording alone: ``P = Q_0``).
     The line errors follow from ``d_l = (e_(l+1) - e_l) ppr / (2 pi)``: ``E_k = (2 pi / ppr)
     D_k / (exp(2 pi i k / ppr) - 1)``, ``E_0 = 0``, and their variance from the coefficients'.
     """
@@ -254,14 +260,9 @@ def calibrate_line_errors(
         wg, qg = w[:, gear], q[:, gear]
         s0 = wg.sum(axis=0)
         if spread > 1e-6:  # else all at no load: the weighted mean holds there too
-            s1, s2 = (wg * x[:, None]).sum(axis=0), (wg * x[:, None] ** 2).sum(axis=0)
-            b0, b1 = (wg * qg).sum(axis=0), (wg * x[:, None] * qg).sum(axis=0)
-            det = s0 * s2 - s1**2
-            estimate[gear] = (s2 * b0 - s1 * b1) / det
-            response = (s0 * b1 - s1 * b0) / det
-            variance[gear] = s2 / det
-            fitted = estimate[gear] + x[:, None] * response
-            c, d = _residual(qg, fitted, wg, len(patterns) - 2, fitted_each=True)
+            degree = min(_distinct(x) - 1, 2)
+            estimate[gear], fitted, variance[gear] = _separate(qg, wg, x, degree)
+            c, d = _residual(qg, fitted, wg, len(patterns) - 1 - degree, fitted_each=True)
             chi2, dof = chi2 + c, dof + d
         gain = float(np.median(np.sqrt(variance[gear] * s0)))
     elif gear.size:
@@ -280,6 +281,23 @@ def calibrate_line_errors(
         separation_gain=gain,
         residual_ratio=None if dof <= 0 else float(chi2 / dof),
     )
+
+
+def _distinct(x: np.ndarray) -> int:
+    """How many loads differ by more than 1e-6 of the largest."""
+    values = np.sort(x)
+    return int(1 + np.sum(np.diff(values) > 1e-6))
+
+
+def _separate(q, w, x, degree: int):
+    """Weighted least squares of ``Q_i = P + sum_d x_i^d G_d`` (d = 1..degree) at each gear
+    order: the estimate of ``P``, the fitted ``Q_i`` and the variance of ``P``."""
+    design = x[:, None] ** np.arange(degree + 1)[None, :]  # (recordings, degree + 1)
+    normal = np.einsum("ro,ra,rb->oab", w, design, design)
+    right = np.einsum("ro,ra,ro->oa", w, design, q)
+    coefficients = np.linalg.solve(normal, right[..., None])[..., 0]  # (orders, degree + 1)
+    covariance = np.linalg.inv(normal)
+    return coefficients[:, 0], (design @ coefficients.T), covariance[:, 0, 0].real
 
 
 def _residual(q, fitted, w, dof_per_order: int, fitted_each: bool = False) -> tuple[float, int]:

@@ -34,15 +34,21 @@ def drawn_errors(seed: int = 7, rms: float = 20e-6) -> np.ndarray:
     return e - e.mean()
 
 
-def edge_times(errors, *, load: float, speed: float = SPEED, first_line: int = 0, seed: int = 0):
+def edge_times(
+    errors, *, load: float, speed: float = SPEED, first_line=0, seed: int = 0, wind_up=0.0
+):
     """Edge times [s] of lines at ``2 pi l / ppr + errors[l]`` under an analytic motion."""
     n = np.arange(REVOLUTIONS * PPR + 1)
     lines = (first_line + n) % PPR
     theta = 2 * math.pi * n / PPR + errors[lines]
-    # the gear's response: a lag fixed in angle [rad of carrier], in proportion to the load
+    # the gear's response: a lag fixed in the meshes' angle [rad of carrier], in proportion to
+    # the load; the meshes' angle winds up against the carrier's by wind_up * load
+    mesh = theta - wind_up * load
     lag = load * (
-        3e-6 * np.sin(12 * theta + 0.4) + 1e-6 * np.sin(4 * theta) + 4e-7 * np.sin(84 * theta)
+        3e-6 * np.sin(12 * mesh + 0.4) + 1e-6 * np.sin(4 * mesh) + 4e-7 * np.sin(84 * mesh)
     )
+    if wind_up:  # and high mesh harmonics, 2.8e-3 of the speed, as on the paper's set
+        lag = lag + load * sum(6e-6 * np.sin(k * mesh + k) for k in (336, 420, 440, 464, 488))
     drift = 2e-4 * theta**2 / (2 * math.pi * REVOLUTIONS)  # speed falls ~0.4 % over the record
     t = 0.01 + (theta + lag + drift) / speed
     return t + JITTER * np.random.default_rng(seed).standard_normal(t.size)
@@ -88,15 +94,31 @@ def test_two_loads_separate_the_gears_and_equal_loads_do_not():
     assert np.sqrt(np.mean((equal.line_errors - away) ** 2)) < 3 * equal.noise_rms
 
 
-def test_a_wrong_load_ratio_shows_in_the_residual():
+def test_a_wind_up_needs_three_loads():
+    """The response moving along the lines with the load (the carrier's wind-up, 3e-4 rad at
+    full load: 8 degrees at order 464) is not in proportion to it: two loads leave a bias; a
+    quadratic in the load (three loads) absorbs it to first order, at a noise price."""
     truth = drawn_errors(seed=5)
-    a = line_pattern(edge_times(truth, load=1.0, seed=1), PPR)
-    b = line_pattern(edge_times(truth, load=0.5, seed=2), PPR)
-    c = line_pattern(edge_times(truth, load=0.0, seed=3), PPR)
-    right = calibrate_line_errors([a, b, c], [1.0, 0.5, 0.0], GEAR_ORDERS)
-    wrong = calibrate_line_errors([a, b, c], [1.0, 0.9, 0.0], GEAR_ORDERS)
-    assert right.residual_ratio < 1.3
-    assert wrong.residual_ratio > 3
+    patterns = [
+        line_pattern(edge_times(truth, load=x, seed=i, wind_up=3e-4), PPR)
+        for i, x in enumerate((1.0, 2 / 3, 1 / 3))
+    ]
+    two = calibrate_line_errors(patterns[::2], [75.0, 25.0], GEAR_ORDERS)
+    three = calibrate_line_errors(patterns, [75.0, 50.0, 25.0], GEAR_ORDERS)
+    error = {n: np.sqrt(np.mean((c.line_errors - truth) ** 2)) for n, c in ((2, two), (3, three))}
+    assert error[2] > 2.5 * two.noise_rms  # measured 3.3
+    assert error[3] < 1.5 * three.noise_rms  # measured 0.95
+    # the price: extrapolating a quadratic from 1/3, 2/3, 1 to 0 weighs them 1, -3, 3:
+    # sqrt(19) of one recording's noise, sqrt(57) of the three averaged
+    assert three.separation_gain == pytest.approx(math.sqrt(57), rel=0.05)
+
+
+def test_recordings_of_another_disc_show_in_the_residual():
+    a = line_pattern(edge_times(drawn_errors(seed=5), load=1.0, seed=1), PPR)
+    b = line_pattern(edge_times(drawn_errors(seed=5), load=0.0, seed=2), PPR)
+    c = line_pattern(edge_times(drawn_errors(seed=6), load=0.0, seed=3), PPR)
+    assert calibrate_line_errors([a, b], [1.0, 0.0], GEAR_ORDERS).residual_ratio < 1.3
+    assert calibrate_line_errors([a, c], [1.0, 0.0], GEAR_ORDERS).residual_ratio > 100
 
 
 def test_correction_and_alignment():
