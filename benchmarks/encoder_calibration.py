@@ -11,6 +11,7 @@ so that the gears' response is there to be separated. Calibrations (``--methods`
 * ``speeds``: 900 and 600 r/min, both at 75 N m (the gears' relative response is quasi-static,
   the same at both speeds: the gear orders are not separated);
 * ``loads``: 900 r/min at 75 N m and at 25 N m;
+* ``loads3``: 900 r/min at 75, 50 and 25 N m (a quadratic in the load);
 * ``speeds-loads``: 900 r/min at 75 N m and 600 r/min at 25 N m (the gears' response above
   order ~250 is dynamic, not in proportion to the load across speeds: not separated there).
 
@@ -50,6 +51,7 @@ CALIBRATIONS = {
     "no-load": [(900, 0.0)],
     "speeds": [(900, 75.0), (600, 75.0)],
     "loads": [(900, 75.0), (900, 25.0)],
+    "loads3": [(900, 75.0), (900, 50.0), (900, 25.0)],
     "speeds-loads": [(900, 75.0), (600, 25.0)],
 }
 LABELS = {"sun_fault": "localized fault", "sun_eccentricity": "eccentricity"}

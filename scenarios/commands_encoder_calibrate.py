@@ -24,6 +24,7 @@ from .command_support import (
     check_output_file,
     emit_json,
     load_from_args,
+    positive_int,
 )
 
 __all__ = ["register"]
@@ -56,7 +57,7 @@ def register(subparsers: Any) -> None:
         help="comma-separated load of each recording [N m] (0: no load; default: the "
         "scenario's operating load for all)",
     )
-    parser.add_argument("--ppr", type=int, metavar="N", help="pulses per revolution")
+    parser.add_argument("--ppr", type=positive_int, metavar="N", help="pulses per revolution")
     parser.add_argument("--channel", metavar="NAME|INDEX", help="the file's encoder channel")
     parser.add_argument("--repair", action="store_true", help="fill missing, drop doubled pulses")
 
@@ -78,6 +79,8 @@ def _loads(args, scenario) -> list[float]:
 
 def run(args) -> int:
     """Read, reduce, separate, write."""
+    import json
+
     from planetias.diagnostics.line_calibration import (
         align_line_errors,
         calibrate_line_errors,
@@ -130,8 +133,6 @@ def run(args) -> int:
         )
     calibration = calibrate_line_errors(patterns, loads, gear)
     document = calibration_document(calibration, scenario=scenario.name, recordings=described)
-    import json
-
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
     atomic_write_bytes(out, text.encode("utf-8"))
     summary = {

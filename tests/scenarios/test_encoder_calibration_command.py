@@ -157,3 +157,24 @@ def test_a_bad_calibration_file_exits_2(recorded, tmp_path, capsys):
         capsys, "identify", fault, "--scenario", "paper/healthy", "--encoder", path, "-q"
     )
     assert code == 2 and err.count("\n") == 1 and "field 'line_errors_rad'" in err
+
+
+def test_a_white_noise_refusal_says_how_much_longer_and_a_counter_refusal_says_clock():
+    """A train with an order-12 line of 1e-4 of the speed under jitter alone: white noise
+    limits; under a slow counter too, and then the counter's clock is named."""
+    from planetias.diagnostics import add_encoder_artefacts, ias_from_pulse_times, noise_by_kind
+
+    ppr, speed = 2500, 18.85
+    theta = 2 * np.pi * np.arange(4 * ppr + 1) / ppr
+    times = 0.01 + (theta + 1e-4 / 12 * np.sin(12 * theta)) / speed
+    cases = {"jitter": (add_encoder_artefacts(times, ppr, timing_jitter_s=1e-6, seed=1), None)}
+    clock = 1e6
+    cases["counter"] = (np.floor(times * clock).astype(np.int64), clock)
+    for name, (train, hz) in cases.items():
+        noise = noise_by_kind(train, ppr, clock_hz=hz, protect_orders=4.0 * np.arange(1, 313))
+        ias = ias_from_pulse_times(train, ppr, clock_hz=hz)
+        data = MeasuredIAS(ias.speed, 1 + np.arange(ias.speed.size), ppr, name, noise)
+        quality = assess_recording(data, 625, 12.0, 84.0)
+        assert not quality.identifiable and quality.limiting_noise == "white noise"
+        assert "white timing noise" in quality.reason and "carrier revolutions" in quality.reason
+        assert ("faster counter clock" in quality.reason) == (name == "counter")
