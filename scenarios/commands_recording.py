@@ -6,8 +6,9 @@ artefacts, seeded) as CSV, NPZ or HDF5 by the suffix of FILE, and ``FILE.truth.j
 with what was simulated. ``ias RECORDING --out FILE`` turns a recording into the IAS on the
 encoder's equal-angle grid (elapsed-time method) after a quality check of the pulse train.
 
-:func:`process_pulses` is the part both ``ias`` and ``diagnose`` run: read, check, optionally
-repair and remove the line-spacing error, and compute the IAS.
+:func:`process_pulses` is the part ``ias``, ``diagnose``, ``identify`` and ``encoder-calibrate``
+run: read, check, optionally repair, remove the line-spacing error or take a calibration's line
+errors out of the edge times (``--encoder``, :mod:`.encoder_correction`), and compute the IAS.
 """
 
 from __future__ import annotations
