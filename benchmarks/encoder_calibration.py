@@ -22,7 +22,7 @@ verdicts right, loss within 0.03. Without ``--encoder`` the same recordings are 
 too noisy (``--baseline``).
 
 Run: ``python benchmarks/encoder_calibration.py [--methods no-load,speeds,loads] [--losses 3]
-[--baseline]``. The last line holds key=value pairs.
+[--baseline] [--calibration-revolutions 10]``. The last line holds key=value pairs.
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ def record(folder: Path, name: str, condition: str, seed: int, *overrides) -> Pa
     return path
 
 
-def calibrate(folder: Path, method: str) -> tuple[Path, dict, float]:
+def calibrate(folder: Path, method: str, revolutions: float) -> tuple[Path, dict, float]:
     paths, loads = [], []
     for i, (rpm, load) in enumerate(CALIBRATIONS[method]):
         paths.append(
@@ -85,6 +85,7 @@ def calibrate(folder: Path, method: str) -> tuple[Path, dict, float]:
                 700 + i,
                 f"operating.input_speed_rpm={rpm}",
                 f"operating.load_torque_Nm={load}",
+                f"simulation.carrier_revolutions={revolutions}",
             )
         )
         loads.append(load)
@@ -136,6 +137,9 @@ def main_benchmark() -> None:
     parser.add_argument("--methods", default="no-load,speeds,loads")
     parser.add_argument("--losses", type=int, default=3, help="random fault losses")
     parser.add_argument("--baseline", action="store_true", help="also identify without it")
+    parser.add_argument(
+        "--calibration-revolutions", type=float, default=10.0, help="of each calibration recording"
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(15)
     losses = [float(x) for x in rng.uniform(0.05, 0.5, args.losses)]
@@ -150,7 +154,7 @@ def main_benchmark() -> None:
     calibrations = {None: None} if args.baseline else {}
     totals = {}
     for method in args.methods.split(","):
-        path, doc, seconds = calibrate(folder, method)
+        path, doc, seconds = calibrate(folder, method, args.calibration_revolutions)
         calibrations[method] = path
         lines = np.array(json.loads(path.read_text())["line_errors_rad"])
         error = float(np.sqrt(np.mean((lines - truth) ** 2)))

@@ -16,9 +16,10 @@ apart there (:mod:`.line_spacing`). What separates them physically:
   solve, order by order, ``Q_i = P + L_i G`` for the pattern ``P``. Not quite: the carrier
   winds up against the meshes with the load, and the response moves along the lines (on the
   paper's set 6e-5 rad from 25 to 75 N m, 4.4 degrees at order 1156 where the aliased mesh
-  harmonics hold 2.7e-3 of the speed); two loads leave that as a bias (3 times a 10-revolution
-  calibration's noise there). Three or more loads fit ``Q_i = P + L_i G + L_i^2 H``, which
-  absorbs it to first order, at sqrt(19) times one recording's noise for loads 1/3, 2/3, 1;
+  harmonics hold 2.7e-3 of the speed); two loads leave that as a bias (124 nrad rms at the gear
+  orders, 7 times a 10-revolution no-load calibration's, whatever the length). Three or more
+  loads fit ``Q_i = P + L_i G + L_i^2 H``, which absorbs it to first order, at sqrt(19) times
+  one recording's noise for loads 1/3, 2/3, 1;
 * **speeds** at one load do **not** separate them: below the resonances the gears' response is
   quasi-static, fixed in angle like the pattern (at 600 and 900 r/min and 75 N m the paper's
   set's relative signature differs by 0.3 % at order 12, 6 % at order 84). Recordings at equal

@@ -29,6 +29,13 @@ from .command_support import (
 
 __all__ = ["register"]
 
+TWO_LOADS = (
+    "two loads cannot see the gears' response moving along the lines with the load (the "
+    "carrier's wind-up): on the paper's set it left the pattern 124 nrad rms off at the gear "
+    "orders, 7 times a no-load calibration's, and identify then gave wrong verdicts; prefer "
+    "a no-load recording, or three or more loads"
+)
+
 
 def register(subparsers: Any) -> None:
     """Add the ``encoder-calibrate`` command."""
@@ -132,7 +139,11 @@ def run(args) -> int:
             }
         )
     calibration = calibrate_line_errors(patterns, loads, gear)
-    document = calibration_document(calibration, scenario=scenario.name, recordings=described)
+    context = {"scenario": scenario.name, "recordings": described}
+    if calibration.method == "loads" and len({round(x, 9) for x in loads}) == 2:
+        context["warning"] = TWO_LOADS
+        print(f"planetias: warning: {TWO_LOADS}", file=sys.stderr)
+    document = calibration_document(calibration, **context)
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
     atomic_write_bytes(out, text.encode("utf-8"))
     summary = {
