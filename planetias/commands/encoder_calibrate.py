@@ -18,9 +18,23 @@ import sys
 from typing import Any
 
 from .output_checks import check_output_file
-from .support import UsageError, add_command, add_overrides_option, emit_json, load_from_args
+from .support import (
+    UsageError,
+    add_command,
+    add_overrides_option,
+    emit_json,
+    load_from_args,
+    positive_int,
+)
 
 __all__ = ["register"]
+
+TWO_LOADS = (
+    "two loads cannot see the gears' response moving along the lines with the load (the "
+    "carrier's wind-up): on the paper's set it left the pattern 124 nrad rms off at the gear "
+    "orders, 7 times a no-load calibration's, and identify then gave wrong verdicts; prefer "
+    "a no-load recording, or three or more loads"
+)
 
 
 def register(subparsers: Any) -> None:
@@ -50,7 +64,7 @@ def register(subparsers: Any) -> None:
         help="comma-separated load of each recording [N m] (0: no load; default: the "
         "scenario's operating load for all)",
     )
-    parser.add_argument("--ppr", type=int, metavar="N", help="pulses per revolution")
+    parser.add_argument("--ppr", type=positive_int, metavar="N", help="pulses per revolution")
     parser.add_argument("--channel", metavar="NAME|INDEX", help="the file's encoder channel")
     parser.add_argument("--repair", action="store_true", help="fill missing, drop doubled pulses")
 
@@ -72,6 +86,8 @@ def _loads(args, scenario) -> list[float]:
 
 def run(args) -> int:
     """Read, reduce, separate, write."""
+    import json
+
     from planetias.diagnostics.line_calibration import (
         align_line_errors,
         calibrate_line_errors,
@@ -126,9 +142,11 @@ def run(args) -> int:
             }
         )
     calibration = calibrate_line_errors(patterns, loads, gear)
-    document = calibration_document(calibration, scenario=scenario.name, recordings=described)
-    import json
-
+    context = {"scenario": scenario.name, "recordings": described}
+    if calibration.method == "loads" and len({round(x, 9) for x in loads}) == 2:
+        context["warning"] = TWO_LOADS
+        print(f"planetias: warning: {TWO_LOADS}", file=sys.stderr)
+    document = calibration_document(calibration, **context)
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
     atomic_write_bytes(out, text.encode("utf-8"))
     summary = {
