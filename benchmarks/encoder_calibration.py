@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planetias.scenarios.cli import main
+from planetias.cli import main
 
 ENCODER = [
     "encoder.line_error_urad_rms=20",

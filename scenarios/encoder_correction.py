@@ -1,6 +1,6 @@
 """``--encoder FILE.json``: a calibration's line errors taken out of a recording's edge times.
 
-The pulse pipeline (:func:`.commands_recording.process_pulses`) calls
+The pulse pipeline (:func:`.pulse_pipeline.process_pulses`) calls
 :func:`apply_encoder_calibration` after the pulse-train check and repair, before the IAS: every
 edge is moved to where an ideal line would have put it
 (:func:`planetias.diagnostics.line_calibration.corrected_edge_times`). The line of the first

@@ -1,7 +1,8 @@
 """``planetias encoder-calibrate REC [REC ...] --scenario S --out FILE.json``: the encoder's
 line errors from recordings that separate them from the gears.
 
-Each recording is read and checked like ``ias`` does (:func:`.commands_recording.process_pulses`),
+Each recording is read and checked like ``ias`` does
+(:func:`planetias.scenarios.pulse_pipeline.process_pulses`),
 reduced to its mean relative interval by line, and the pattern separated from the gears'
 response (:func:`planetias.diagnostics.line_calibration.calibrate_line_errors`): from a
 no-load recording alone, or from two or more loads (``--load-torque``). Recordings at one load

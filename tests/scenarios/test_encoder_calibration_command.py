@@ -8,19 +8,15 @@ import re
 import numpy as np
 import pytest
 
+from planetias.cli import main
 from planetias.diagnostics.line_calibration import LineCalibration
 from planetias.estimation import MeasuredIAS, assess_recording
-from planetias.scenarios.cli import main
-from planetias.scenarios.commands_recording import (
-    gear_protected_orders,
-    noise_report,
-    process_pulses,
-)
 from planetias.scenarios.encoder_calibration_file import (
     calibration_document,
     read_encoder_calibration,
 )
 from planetias.scenarios.loader import load_scenario
+from planetias.scenarios.pulse_pipeline import gear_protected_orders, noise_of, process_pulses
 from planetias.scenarios.recording_io import read_recording
 
 ENCODER = [
@@ -75,7 +71,7 @@ def test_encoder_raises_the_snr_at_order_12_of_a_recorded_fault(recorded):
     for encoder in (None, str(calibration)):
         recording = read_recording(str(fault))
         processed = process_pulses(recording, 2500, encoder=encoder, protect_orders=protect)
-        noise = noise_report(processed, protect, quiet=True, full=True)
+        noise = noise_of(processed, protect)
         speed = processed.ias.speed
         data = MeasuredIAS(speed, 3 + np.arange(speed.size), 2500, "fault", noise)
         quality = assess_recording(data, 625, 12.0, 84.0)
