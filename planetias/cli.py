@@ -38,7 +38,7 @@ __all__ = ["build_parser", "command_modules", "main"]
 
 COMMANDS_PACKAGE = "planetias.commands"
 #: Modules of the commands package that are not commands.
-NOT_COMMANDS = frozenset({"support", "output_checks"})
+NOT_COMMANDS = frozenset({"support", "output_checks", "pulse_options", "identify_report"})
 
 
 def command_modules() -> list[str]:

@@ -21,7 +21,7 @@ from planetias.scenarios.pulse_pipeline import (
     scenario_orders,
 )
 
-from .recording import add_pulse_options, say_report
+from .pulse_options import add_pulse_options, say_report
 from .support import add_command, add_overrides_option, emit_json, jsonable, load_from_args
 
 __all__ = ["FIGURES", "register"]

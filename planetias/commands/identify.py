@@ -1,7 +1,7 @@
 """``planetias identify RECORDING --scenario SCENARIO``: fit the model, select the condition.
 
 The recording becomes the carrier IAS after the pulse-train check of
-:func:`~planetias.commands.recording.process_pulses`; the scenario supplies the gear
+:func:`~planetias.commands.record.process_pulses`; the scenario supplies the gear
 set, shafts, damping and operating point (its ``condition`` section is ignored: every fit
 starts healthy and the recording decides). :class:`~planetias.estimation.Identifier` fits the
 healthy, localized-fault, eccentricity and both models and selects one by BIC; the estimates
@@ -26,13 +26,13 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from .recording import add_pulse_options, say_report
+from .identify_report import say_identification, write_not_converged, write_refusal
+from .pulse_options import add_pulse_options, say_report
 from .support import (
     CommandFailed,
     add_command,
     add_overrides_option,
     emit_json,
-    jsonable,
     load_from_args,
 )
 
@@ -103,81 +103,6 @@ def register(subparsers: Any) -> None:
     )
 
 
-def _say(doc: dict) -> None:
-    def fmt(entry):
-        if entry["value"] is None:
-            return f"— ({entry['note']})"
-        text = f"{entry['value']:.6g}"
-        if isinstance(entry["std"], float):
-            text += f" ± {entry['std']:.3g}"
-        if entry["ci95"]:
-            lo, hi = entry["ci95"]
-            text += f"  95 % [{lo:.6g}, {hi:.6g}]"
-        return text
-
-    adequacy = doc.get("adequacy") or {}
-    if doc["verdict"] == "inconclusive":
-        print(f"verdict: inconclusive ({adequacy.get('message', '')})")
-        print(f"best-fitting candidate: {doc['best_candidate']} (last iterate, not estimates)")
-    else:
-        print(f"verdict: {doc['verdict']} ({doc['criterion'].upper()})")
-        if adequacy:
-            print(
-                f"  residual {adequacy['residual_over_noise']:.3g} times the noise (adequate "
-                f"up to {adequacy['threshold']:g})"
-            )
-    for e in doc["evidence"]:
-        if e["candidate"] != doc["best_candidate"]:
-            print(f"  against {e['candidate']}: ΔBIC {e['delta_bic']:.4g} ({e['strength']})")
-    print(f"tooth stiffness loss: {fmt(doc['tooth_stiffness_loss'])}")
-    print(f"eccentricity depth: {fmt(doc['eccentricity_depth'])}")
-    phase = doc["eccentricity_phase_deg"]
-    print(f"eccentricity phase [deg]: {fmt(phase)}")
-    if phase["value"] is not None:
-        print(f"  {phase['note']}")
-    tooth = doc["fault_tooth_detail"]
-    value = "—" if tooth["value"] is None else int(tooth["value"])
-    print(f"fault tooth: {value} ({tooth['note']})")
-    nuisance = (
-        "input_speed",
-        "load_torque",
-        "mesh_damping_ratio",
-        "mesh_stiffness_factor",
-        "encoder_offset",
-        "ias_offset",
-    )
-    for name in nuisance:
-        if name in doc:
-            print(f"{name.replace('_', ' ')}: {fmt(doc[name])} [{doc[name]['unit']}]")
-    print(
-        f"residual rms {doc['residual_rms']:.4g} rad/s (noise {doc['noise_rms']:.4g}), "
-        f"{doc['iterations']} iterations, {doc['seconds']:.1f} s"
-    )
-
-
-def _quality_outputs(args, error, data, identifier_lines):
-    """JSON and figures of a refused recording."""
-    quality = error.quality
-    doc = {"identified": False, "reason": str(error), "recording": jsonable(quality)}
-    if getattr(error, "check", None) is not None:
-        doc["gear_orders_check"] = jsonable(error.check)
-    if args.json:
-        emit_json(doc)
-    if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
-        from planetias.scenarios.figure_io import save_figure
-        from planetias.scenarios.identify_figures import quality_figure
-
-        average = None
-        if quality is not None and data.size >= identifier_lines:
-            average = data.periodic_average(identifier_lines).mean
-        with atomic_output_dir(args.out) as out:
-            out.write_json("identification.json", doc)
-            if quality is not None:
-                figure = quality_figure(quality, average, data.ppr)
-                save_figure(figure, out.path("quality.png"))
-
-
 def identify_command(args) -> int:
     """Read, check, identify (:func:`planetias.api.prepare_identification`,
     :func:`planetias.api.fit_prepared`); print and write the result."""
@@ -239,10 +164,10 @@ def identify_command(args) -> int:
         try:
             fit = fit_prepared(prepared, identifier, progress=progress)
         except RecordingError as error:
-            _quality_outputs(args, error, prepared.measured, identifier.lines)
+            write_refusal(args, error, prepared.measured, identifier.lines)
             raise
         except ConvergenceError as error:
-            _not_converged(args, error)
+            write_not_converged(args, error)
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
     doc = fit.to_dict()
@@ -264,28 +189,5 @@ def identify_command(args) -> int:
     if args.json:
         emit_json(doc)
     else:
-        _say(doc)
+        say_identification(doc)
     return 0
-
-
-def _not_converged(args, error) -> None:
-    """Write what the unconverged fit reached, then fail (exit 1)."""
-    doc = {
-        "identified": False,
-        "converged": False,
-        "reason": str(error),
-        "candidate": error.fit.candidate,
-        "last_iterate": error.fit.last_iterate(),
-        "message": error.fit.message,
-    }
-    if args.json:
-        emit_json(doc)
-    if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
-
-        with atomic_output_dir(args.out) as out:
-            out.write_json("identification.json", doc)
-    raise CommandFailed(
-        f"{error} (last iterate of the {error.fit.candidate} fit, not an estimate: "
-        f"{error.fit.last_iterate()})"
-    ) from None

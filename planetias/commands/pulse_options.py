@@ -1,0 +1,70 @@
+"""The pulse-train options ``ias``, ``diagnose``, ``identify`` and ``encoder-calibrate`` share,
+and how their quality report is said on stderr."""
+
+from __future__ import annotations
+
+import sys
+
+from planetias.scenarios.pulse_pipeline import ProcessedPulses, report_summary
+
+from .support import positive_int
+
+__all__ = ["add_pulse_options", "say_report"]
+
+
+def add_pulse_options(parser) -> None:
+    """``--ppr``, ``--channel``, ``--repair`` and ``--remove-line-error`` (shared with
+    ``diagnose`` and ``identify``)."""
+    parser.add_argument(
+        "--channel",
+        metavar="NAME|INDEX",
+        help="the file's channel holding the encoder (a name or 0-based index); A,B[,Z] for "
+        "sampled quadrature channels with an optional index, which fixes the line of the "
+        "first pulse (default: pulse_times_s or ticks, else channels named A, B, Z)",
+    )
+    parser.add_argument(
+        "--ppr",
+        type=positive_int,
+        metavar="N",
+        help="encoder pulses per revolution (must agree with the file's, if it says)",
+    )
+    parser.add_argument(
+        "--repair",
+        action="store_true",
+        help="fill missing pulses and drop doubled ones where that can be done (reported "
+        "either way)",
+    )
+    parser.add_argument(
+        "--remove-line-error",
+        action="store_true",
+        help="estimate the encoder's line-spacing error over whole revolutions and remove it "
+        "(needs 3 revolutions; keeps the gear orders)",
+    )
+    parser.add_argument(
+        "--encoder",
+        metavar="FILE.json",
+        help="take the line errors of this calibration (planetias encoder-calibrate) out of "
+        "the edge times before the IAS (its ppr must be the recording's)",
+    )
+
+
+def say_report(processed: ProcessedPulses, quiet: bool) -> None:
+    """The quality report on stderr (unless quiet) and every warning (always)."""
+    if not quiet:
+        print(report_summary(processed.report), file=sys.stderr)
+        if processed.encoder is not None:
+            c = processed.encoder.calibration
+            print(
+                f"  line errors of {processed.encoder.path} taken out ({c.method}, "
+                f"{c.pattern_rms * 1e6:.3g} urad rms, first line {processed.encoder.first_line})",
+                file=sys.stderr,
+            )
+        if processed.line_error is not None:
+            e = processed.line_error
+            print(
+                f"  line-spacing error removed: {e.rms_percent:.3g} % rms over "
+                f"{e.n_revolutions} revolutions ({e.protected_orders.size} gear orders kept)",
+                file=sys.stderr,
+            )
+    for warning in processed.warnings:
+        print(f"planetias: warning: {processed.recording.source}: {warning}", file=sys.stderr)
