@@ -13,7 +13,6 @@ be told, the key.
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 import re
@@ -42,6 +41,7 @@ from .errors import ScenarioError, show_value
 from .feasibility import check_meshing, check_record_memory
 from .overrides import apply_overrides, overridden_keys
 from .schema import to_si
+from .shipped import SCENARIO_DIR, resolve_scenario, shipped_scenarios
 from .validation import validate_document
 from .yamlio import load_yaml_file
 
@@ -54,9 +54,6 @@ __all__ = [
     "scenario_from_dict",
     "shipped_scenarios",
 ]
-
-SCENARIO_DIR = Path(__file__).resolve().parent
-"""The folder of the shipped scenarios (``paper/``, ``validation/``, ...)."""
 
 
 @dataclass(frozen=True)
@@ -464,53 +461,6 @@ def scenario_from_dict(
     overridden = overridden_keys(overrides)
     validated = validate_document(raw, source, overridden)
     return _build(validated, source, overrides, overridden)
-
-
-def shipped_scenarios() -> dict[str, Path]:
-    """The shipped scenario files by name, e.g. ``{"paper/healthy": Path(...), ...}``."""
-    return {
-        f"{path.parent.name}/{path.stem}": path
-        for path in sorted(SCENARIO_DIR.glob("*/*.yaml"))
-        if not path.parent.name.startswith((".", "_"))
-    }
-
-
-def _display_shipped(path: Path, name: str) -> str:
-    """A shipped file's path relative to the working directory if under it, else its name."""
-    try:
-        resolved, cwd = path.resolve(), Path.cwd().resolve()
-        if resolved.is_relative_to(cwd):
-            return str(resolved.relative_to(cwd))
-    except OSError:
-        pass
-    return f"{name}.yaml"
-
-
-def resolve_scenario(spec: str | os.PathLike[str]) -> tuple[Path, str]:
-    """Find a scenario given as a path or a shipped name such as ``"paper/sun_fault"``.
-
-    Returns
-    -------
-    (Path, str)
-        The file and the name to show in messages.
-
-    Raises
-    ------
-    ScenarioError
-        If neither a file nor a shipped scenario has that name (with the closest names).
-    """
-    path = Path(spec)
-    if path.is_file():
-        return path, str(spec)
-    shipped = shipped_scenarios()
-    name = str(spec).removesuffix(".yaml").removeprefix("scenarios/")
-    if name in shipped:
-        return shipped[name], _display_shipped(shipped[name], name)
-    if path.exists():
-        raise ScenarioError("is a directory, not a scenario file", source=str(spec))
-    close = difflib.get_close_matches(name, list(shipped), n=2, cutoff=0.75)
-    hint = f"did you mean {' or '.join(close)}?" if close else f"shipped: {', '.join(shipped)}"
-    raise ScenarioError(f"no such file or shipped scenario; {hint}", source=str(spec))
 
 
 def load_scenario(path: str | os.PathLike[str], overrides: Iterable[str] = ()) -> Scenario:
