@@ -68,7 +68,7 @@ def with_brake(balance, params: PlanetaryModelParameters, shaft_damping: float):
     n = balance.size
     c = balance.index("carrier")
     b = n  # the disc's coordinate, appended
-    scale = 1.0 / params.gearset.center_distance if balance.name == "paper" else 1.0
+    scale = 1.0 / params.gearset.center_distance if balance.force_rows else 1.0
     mass, stiff, damp = (_pad_square(m) for m in (balance.mass, balance.stiffness, balance.damping))
     mass[b, b] = jb
     stiff[c, b] = -k * scale

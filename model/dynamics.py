@@ -198,8 +198,7 @@ class PlanetaryModel:
         b = self.balance
         sun_force = self.excitation.mean_sun_planet * (b.sun_deflection @ q)
         ring_force = self.excitation.mean_ring_planet * (b.ring_deflection @ q)
-        if b.name == "paper":
-            ring_force = -ring_force  # Eq. 2's ring deflection is extension-positive
+        ring_force = b.ring_force_sign * ring_force  # Eq. 2's is extension-positive
         torques = self.shaft_torques(q[None, :])
         return StaticState(q, sun_force, ring_force, {k: float(v[0]) for k, v in torques.items()})
 
@@ -249,7 +248,7 @@ class PlanetaryModel:
         load = self.params.operating.load_torque
         prestress = load * (self.load_per_torque - b.load_per_torque)  # k q* per row
         radius = {"sun": 1.0, "carrier": 1.0}
-        if b.name == "paper":  # force rows: a row times its radius is a torque
+        if b.force_rows:  # a row times its radius is a torque
             g = self.params.gearset
             radius = {"sun": g.sun.base_radius, "carrier": g.center_distance}
         shafts = self._shaft_matrix()
@@ -258,7 +257,7 @@ class PlanetaryModel:
             i = b.index(dof)
             spring[dof] = radius[dof] * (prestress[i] - shafts[i, i] * q[:, i])
         # the paper's Eq. 4 puts T_out on the side of its spring: same sign as the load
-        out_sign = 1.0 if b.name == "paper" else -1.0
+        out_sign = 1.0 if b.force_rows else -1.0
         out = {
             "sun": load / self.ratio + spring["sun"],
             "carrier": load + out_sign * spring["carrier"],
@@ -345,7 +344,7 @@ class PlanetaryModel:
             fr = ring_k[i] * ca.dot(gr, q) + xi_m * b.ring_planet_damping * ca.dot(gr, qdot)
             force = force - ca.DM(b.sun_force[i]) * fs - ca.DM(b.ring_force[i]) * fr
             sun_f.append(fs)
-            ring_f.append(-fr if b.name == "paper" else fr)
+            ring_f.append(b.ring_force_sign * fr)
         qddot = ca.mtimes(ca.DM(self._inverse_mass), force)
         # d/dphi = (1/Omega_c) d/dt on both halves of the scaled state
         dx = ca.vertcat(

@@ -95,6 +95,14 @@ class TorqueBalance:
     centrifugal_load : ndarray (n,) or None
         Generalised load per unit carrier speed squared (``m_p r_c`` on each planet's
         radial coordinate) [kg m].
+    force_rows : bool
+        The sun's and the carrier's equations are force balances (the paper's Eqs. 1 and 4:
+        a row times the sun's base radius, or the carrier radius, is a torque), and the
+        paper's Eq. 4 puts the output torque on the side of the carrier shaft's spring;
+        False: torque rows, the output torque opposing the spring (classical balances).
+    ring_force_sign : float
+        Sign of the ring-planet mesh force as the equations define it against compression:
+        -1 for the paper's Eq. 2, whose ring deflection is extension-positive [-].
     """
 
     name: str
@@ -116,6 +124,8 @@ class TorqueBalance:
     gyroscopic: np.ndarray | None = None
     centripetal_stiffness: np.ndarray | None = None
     centrifugal_load: np.ndarray | None = None
+    force_rows: bool = False
+    ring_force_sign: float = 1.0
 
     @property
     def size(self) -> int:
@@ -285,8 +295,11 @@ def assemble_torque_balance(
     j_ring = math.inf if R is None else jr
     c_sun = _mesh_damping_per_ratio(mean_sun_k, jp, rp, js, rs)
     c_ring = _mesh_damping_per_ratio(mean_ring_k, jp, rp, j_ring, rr)
+    paper = variant == "paper"
     balance = TorqueBalance(
         name=variant,
+        force_rows=paper,
+        ring_force_sign=-1.0 if paper else 1.0,
         dofs=tuple(dofs),
         dof_units=units,
         mass=mass,
