@@ -77,8 +77,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .balance_structure import TorqueBalance, _mesh_damping_per_ratio, _shaft_damping
 from .parameters import PlanetaryModelParameters
-from .torque_balance import TorqueBalance, _mesh_damping_per_ratio, _shaft_damping
 
 __all__ = ["LumpedPlanetarySet", "assemble_translational", "lumped_set", "translational_dofs"]
 

@@ -1,6 +1,6 @@
 """``planetias stiffness SCENARIO``: mesh-stiffness summary and figures (Figs. 2-4, 7, 8).
 
-The computation is :func:`planetias.model.mesh_stiffness.stiffness_summary` and the figures
+The computation is :func:`planetias.model.stiffness_summary.stiffness_summary` and the figures
 come from :mod:`planetias.scenarios.stiffness_figures`; both are imported only when the command
 runs, so the rest of the command line works without them.
 
@@ -24,7 +24,7 @@ from .support import CommandFailed, add_command, emit_json, format_mapping, load
 
 __all__ = ["register"]
 
-MESH_STIFFNESS = "planetias.model.mesh_stiffness"
+MESH_STIFFNESS = "planetias.model.stiffness_summary"
 FIGURES = "planetias.scenarios.stiffness_figures"
 
 
@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 # The unit of each number of the summary, by key, for the text output (the JSON keeps SI
-# numbers; its keys are documented in model.mesh_stiffness.stiffness_summary).
+# numbers; its keys are documented in model.stiffness_summary.stiffness_summary).
 _UNITS = {
     "min": "N/m",
     "max": "N/m",

@@ -11,9 +11,9 @@ from planetias.model.mesh_stiffness import (
     mesh_kinematics,
     mesh_stiffness_per_planet,
     pair_stiffness,
-    stiffness_summary,
 )
 from planetias.model.parameters import StiffnessOptions, SunEccentricity, SunToothFault
+from planetias.model.stiffness_summary import stiffness_summary
 
 
 def table1(face_width=20e-3, **kw):
