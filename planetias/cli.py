@@ -1,12 +1,7 @@
 """The ``planetias`` command line: it parses, calls the API and the rooms, prints and writes.
 
-Exit codes, the same in every command: 0 success; 1 a failed computation
-(:class:`CommandFailed`, a simulation or fit that could not be done, ``OSError`` while
-writing) or an internal error (a bug: "internal error ..., rerun with --traceback"); 2 bad
-input (the project's own input errors: command line, scenario file, ``--set``, a recording, an
-``--out`` that cannot be written or is an input); 130 interrupted (Ctrl-C; 143 for SIGTERM).
-Errors are one line on stderr, ``planetias: error: <message>``; ``--traceback`` adds the
-traceback.
+Exit codes, the same in every command (the README's table; :mod:`planetias.cli_errors`): 0
+done, 1 a failed computation or an internal error, 2 bad input, 130 interrupted (143 SIGTERM).
 
 Ctrl-C inside CasADi's SUNDIALS integrators comes back as a ``RuntimeError`` (or a
 simulation error built from it), not a ``KeyboardInterrupt``: :func:`main` installs its own
