@@ -3,10 +3,9 @@
 Exit codes, the same in every command (the README's table; :mod:`planetias.cli_errors`): 0
 done, 1 a failed computation or an internal error, 2 bad input, 130 interrupted (143 SIGTERM).
 
-Ctrl-C inside CasADi's SUNDIALS integrators comes back as a ``RuntimeError`` (or a
-simulation error built from it), not a ``KeyboardInterrupt``: :func:`main` installs its own
-SIGINT handler that records the signal before raising, and whatever error follows a recorded
-signal is reported as an interrupt, never as a failed computation.
+Ctrl-C inside CasADi's SUNDIALS integrators comes back as a ``RuntimeError``, not a
+``KeyboardInterrupt``: :func:`main`'s own SIGINT handler records the signal, and whatever error
+follows it is reported as an interrupt, never as a failed computation.
 """
 
 from __future__ import annotations
