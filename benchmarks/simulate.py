@@ -83,7 +83,7 @@ def main() -> int:
         orbit = sim.periodic_orbit(p)
         per_period = sim.samples_per_period()
         grid = 2 * np.pi * np.arange(1, per_period + 1) / settings.samples_per_revolution
-        integ = sim._integrator("period", False, grid)
+        integ = sim.integrator("period", False, grid)
         start = time.perf_counter()
         x_wb = sim._call(integ, orbit.initial_state, p)
         t_wb = time.perf_counter() - start

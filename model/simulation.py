@@ -130,16 +130,6 @@ class Simulator:
         shifted : bool
             Take the start angle as one more parameter (``p = [p; offset]``).
         """
-        return self._integrator(key, variational, grid, jit=jit, shifted=shifted)
-
-    def _integrator(
-        self,
-        key: str,
-        variational: bool,
-        grid: np.ndarray,
-        jit: bool = True,
-        shifted: bool = False,
-    ):
         cache_key = (key, grid.size, float(grid[-1]))
         if cache_key not in self._cache:
             start = time.perf_counter()
@@ -184,7 +174,7 @@ class Simulator:
         n = self.model.n_states
         start = time.perf_counter()
         pieces = _MONODROMY_PIECES
-        integrator = self._integrator(
+        integrator = self.integrator(
             "variational", True, np.array([period / pieces]), jit=False, shifted=True
         )
         identity = np.eye(n).ravel(order="F")
@@ -236,7 +226,7 @@ class Simulator:
         else:
             resolvent = np.eye(n) - product
             orbit_x0 = np.linalg.solve(resolvent, forced)
-            integrator = self._integrator("period_end", False, np.array([period]))
+            integrator = self.integrator("period_end", False, np.array([period]))
             residual = self._call(integrator, orbit_x0, p)[:, -1] - orbit_x0
             orbit_x0 = orbit_x0 + np.linalg.solve(resolvent, residual)
         return PeriodicOrbit(
@@ -258,7 +248,7 @@ class Simulator:
         p = self._parameters(parameters)
         period = self.model.excitation_period
         start = time.perf_counter()
-        integrator = self._integrator("period_end", False, np.array([period]))
+        integrator = self.integrator("period_end", False, np.array([period]))
         outcome = shoot_forward(
             lambda x: (self._call(integrator, x, p)[:, -1], None),
             self.model.static_initial_state(p),
@@ -390,16 +380,16 @@ class Simulator:
                         / (self.settings.samples_per_revolution)
                     )
                 one = self._call(
-                    self._integrator("period", False, period_grid), orbit.initial_state, p
+                    self.integrator("period", False, period_grid), orbit.initial_state, p
                 )
                 x = one[:, np.arange(grid.size) % per_period]
             else:
-                x = self._call(self._integrator("record", False, grid), orbit.initial_state, p)
+                x = self._call(self.integrator("record", False, grid), orbit.initial_state, p)
             x0 = orbit.initial_state
         else:
             start = time.perf_counter()
             x0 = model.static_initial_state(p)
-            x = self._call(self._integrator("record", False, grid), x0, p)
+            x = self._call(self.integrator("record", False, grid), x0, p)
         timings["integrate_s"] = time.perf_counter() - start
         timings["build_s"] = self.build_seconds
         return self._solution(grid, x0, x, p, orbit, timings)

@@ -14,7 +14,6 @@ cache (:mod:`planetias.model.compiled_cache`) instead of compiled.
 
 from __future__ import annotations
 
-import math
 import os
 
 from planetias.scenarios.batch_manifest import BatchItem
@@ -42,12 +41,6 @@ def _identifier(scenario, item: BatchItem, ppr: int, threads: int):
     return _IDENTIFIERS[key]
 
 
-def _finite(value):
-    if value is None or isinstance(value, str):
-        return None
-    return float(value) if math.isfinite(value) else None
-
-
 def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 1) -> dict:
     """Diagnose (and identify) one recording.
 
@@ -73,6 +66,7 @@ def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 
     """
     import planetias
     from planetias.api import fit_prepared, prepare_identification
+    from planetias.documents import diagnosis_summary
     from planetias.scenarios.loader import load_scenario
 
     scenario = load_scenario(item.scenario, overrides=item.overrides)
@@ -80,12 +74,7 @@ def recording_task(item: BatchItem, diagnose_only: bool = False, threads: int = 
     doc = planetias.diagnose(recording, scenario).to_dict()
     out = {
         "diagnosis": {
-            "verdict": doc["verdict"],
-            "reason": doc["verdict_reason"],
-            "kurtosis_raw": _finite(doc["kurtosis_raw"]),
-            "kurtosis_reconstructed": _finite(doc["kurtosis_reconstructed"]),
-            "ser": [_finite(v) for v in doc["ser"]],
-            "indicators": doc["indicators"],
+            **diagnosis_summary(doc),
             "revolutions_used": doc["revolutions_used"],
             "caveats": [*doc["caveats"], *doc["notes"]],
         },

@@ -6,14 +6,21 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["SPEED_TOLERANCE", "diagnosis_document", "identification_document"]
+__all__ = [
+    "SPEED_TOLERANCE",
+    "diagnosis_document",
+    "diagnosis_summary",
+    "identification_document",
+]
 
 #: Relative difference of the recording's mean speed from the scenario's that earns a caveat.
 SPEED_TOLERANCE = 0.05
 
 
 def _finite(value):
-    return None if value is None or not math.isfinite(value) else float(value)
+    if value is None or isinstance(value, str):
+        return None
+    return float(value) if math.isfinite(value) else None
 
 
 def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, notes) -> dict:
@@ -98,4 +105,20 @@ def identification_document(result, recording_source: str, scenario_name: str) -
         "fault_tooth": tooth["value"] if tooth["value"] is None else int(tooth["value"]),
         "fault_tooth_detail": tooth,
         **out,
+    }
+
+
+def diagnosis_summary(doc: dict) -> dict:
+    """The row-sized part of a diagnosis document (batch and sweep tables): verdict, reason,
+    kurtosis, SER and the TSA indicators, non-finite numbers as None."""
+    return {
+        "verdict": doc["verdict"],
+        "reason": doc["verdict_reason"],
+        "kurtosis_raw": _finite(doc["kurtosis_raw"]),
+        "kurtosis_reconstructed": _finite(doc["kurtosis_reconstructed"]),
+        "ser": [_finite(v) for v in doc["ser"]],
+        "indicators": {
+            k: v if isinstance(v, int) and not isinstance(v, bool) else _finite(v)
+            for k, v in doc["indicators"].items()
+        },
     }

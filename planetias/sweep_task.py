@@ -52,20 +52,14 @@ def point_task(scenario_spec: str, overrides: tuple[str, ...], seed: int | None)
         kurtosis, SER, indicators).
     """
     import planetias
+    from planetias.documents import diagnosis_summary
 
     scenario = planetias.load_scenario(scenario_spec, overrides)
     recording = planetias.record(scenario, seed)
     doc = planetias.diagnose(recording, scenario).to_dict()
     return {
         "condition": scenario.parameters.condition.label,
-        "diagnosis": {
-            "verdict": doc["verdict"],
-            "reason": doc["verdict_reason"],
-            "kurtosis_raw": _finite(doc["kurtosis_raw"]),
-            "kurtosis_reconstructed": _finite(doc["kurtosis_reconstructed"]),
-            "ser": [_finite(v) for v in doc["ser"]],
-            "indicators": {k: _finite(doc["indicators"][k]) for k in _INDICATORS},
-        },
+        "diagnosis": diagnosis_summary(doc),
     }
 
 

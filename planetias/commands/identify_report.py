@@ -45,15 +45,9 @@ def say_identification(doc: dict) -> None:
     tooth = doc["fault_tooth_detail"]
     value = "—" if tooth["value"] is None else int(tooth["value"])
     print(f"fault tooth: {value} ({tooth['note']})")
-    nuisance = (
-        "input_speed",
-        "load_torque",
-        "mesh_damping_ratio",
-        "mesh_stiffness_factor",
-        "encoder_offset",
-        "ias_offset",
-    )
-    for name in nuisance:
+    from planetias.estimation.problem import NUISANCE_UNKNOWNS
+
+    for name in NUISANCE_UNKNOWNS:
         if name in doc:
             print(f"{name.replace('_', ' ')}: {fmt(doc[name])} [{doc[name]['unit']}]")
     print(

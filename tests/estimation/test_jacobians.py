@@ -129,7 +129,7 @@ def test_casadi_forward_sensitivities_agree_with_the_variational_equations(ident
     p = identifier.model.nominal_parameters.copy()
     x0 = identifier.model.static_initial_state(p)
     _, phi = ints.run_variational(50, x0, p, 0.1)
-    integrator = ints.simulator._integrator(
+    integrator = ints.simulator.integrator(
         "sensitivity_test", False, ints.grid(50), jit=False, shifted=True
     )
     pp = np.append(p, 0.1)

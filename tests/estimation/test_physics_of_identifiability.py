@@ -55,7 +55,7 @@ def test_encoder_model_matches_line_crossings_on_a_fine_grid(identifier):
 
     sim = Simulator(model, ints.simulator.settings)
     grid = step * np.arange(lines * fine + 1)
-    integrator = sim._integrator("fine_test", False, grid, jit=False, shifted=True)
+    integrator = sim.integrator("fine_test", False, grid, jit=False, shifted=True)
     x = integrator(x0=start, p=np.append(p, obs.grid_offset(0.0)))["xf"].full()
     theta = obs.displacement_scale * x[obs.carrier]
     angle = obs.grid_offset(0.0) + grid + theta  # the carrier's actual angle

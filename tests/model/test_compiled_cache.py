@@ -134,8 +134,8 @@ def test_the_simulator_compiles_through_the_cache(cache, caplog):
     settings = SimulationSettings(jit=True)
     grid = np.linspace(0.0, 0.01, 5)
     with caplog.at_level(logging.INFO, logger=LOGGER):
-        Simulator(model, settings)._integrator("piece", False, grid, shifted=True)
-        Simulator(model, settings)._integrator("piece", False, grid, shifted=True)
+        Simulator(model, settings).integrator("piece", False, grid, shifted=True)
+        Simulator(model, settings).integrator("piece", False, grid, shifted=True)
     messages = [r.getMessage() for r in caplog.records if r.name == LOGGER]
     assert [m.split()[0] for m in messages] == ["miss", "hit"]
     assert compiled_cache.cache_folder() == cache

@@ -137,7 +137,7 @@ def test_record_is_periodic_and_tiling_matches_direct_integration(paper_run):
     """
     model, sim, sol = paper_run
     x0 = sol.orbit.initial_state
-    direct = sim._call(sim._integrator("direct", False, sol.carrier_angle), x0, sol.parameters)
+    direct = sim._call(sim.integrator("direct", False, sol.carrier_angle), x0, sol.parameters)
     q, _ = model.unscale(np.column_stack([x0, direct]))
     c = model.dofs.index("carrier")
     ias = model.carrier_speed + np.diff(q[c]) / np.diff(np.concatenate([[0.0], sol.time]))

@@ -55,7 +55,7 @@ def test_translational_orbit_repeats_under_the_integrated_period_map():
     sim = Simulator(model, SimulationSettings())
     orbit = sim.floquet_multipliers()
     assert orbit.method == "magnus" and orbit.stable
-    period = sim._integrator("check", False, np.array([model.excitation_period]))
+    period = sim.integrator("check", False, np.array([model.excitation_period]))
     x0 = orbit.initial_state
     repeat = sim._call(period, x0, model.nominal_parameters)[:, -1]
     assert np.max(np.abs(repeat - x0)) < 1e-4 * np.max(np.abs(x0))
