@@ -94,7 +94,8 @@ class ShaftSupports:
         k_pi of Eq. 2: the planet shaft's bending stiffness [N/m], tangential to the carrier.
     planet_pin_stiffnesses : tuple of float
         Each planet's own k_pi [N/m] (an asymmetric carrier); empty: all
-        ``planet_pin_stiffness``.
+        ``planet_pin_stiffness``. In the translational-torsional model, each planet's
+        bearing stiffness (both directions).
     brake_inertia : float or None
         ``None``: the carrier shaft's far end turns at the nominal output speed; a value: it
         is a brake disc of this inertia [kg m^2] held by the load torque
@@ -336,8 +337,8 @@ class BearingSupports:
     Each central member (sun, ring, carrier) sits on an isotropic radial bearing: the same
     stiffness in both directions of the plane, and a viscous damper of ratio ``*_damping``
     against the member's mass, ``c = 2 xi sqrt(k m)`` [N s/m]. The planets' bearings on the
-    carrier are :attr:`ShaftSupports.planet_pin_stiffness` (radial and tangential) with the
-    damping ratio :attr:`DampingRatios.planet_pin`. The torsional model ignores these.
+    carrier are :meth:`ShaftSupports.pin_stiffness` of each planet (radial and tangential)
+    with the damping ratio :attr:`DampingRatios.planet_pin`. The torsional model ignores these.
 
     Parameters
     ----------
@@ -421,11 +422,6 @@ class PlanetaryModelParameters:
 
     def __post_init__(self) -> None:
         pins = self.shafts.planet_pin_stiffnesses
-        if pins and self.options.dofs == "translational_torsional":
-            raise ValueError(
-                f"planet_pin_stiffnesses={list(pins)!r} apply to the torsional balances; the "
-                "translational-torsional model has one planet bearing stiffness"
-            )
         if pins and len(pins) != self.gearset.planets:
             raise ValueError(
                 f"planet_pin_stiffnesses={list(pins)!r} must have one entry per planet "

@@ -39,7 +39,8 @@ Both vanish for a rigid translation of the whole set, and for a rigid rotation (
 ``eps``, ``eta_i = r_c eps``) because ``r_c cos(alpha_sp) = r_bs + r_bp`` and
 ``r_c cos(alpha_rp) = r_br - r_bp``; with the planet bearings rigid (``eta_i = r_c th_c``,
 ``zeta_i = 0``) and the central members held they are the ``classical`` balance's
-deflections. The planet bearing (stiffness k_p in both directions) deflects by
+deflections. Planet i's bearing (stiffness k_p,i in both directions, each planet its own
+on an asymmetric carrier: ``model.planet_pin_stiffnesses_N_per_m``) deflects by
 ``zeta_i - (x_c cos psi_i + y_c sin psi_i)`` radially and by
 ``eta_i - (-x_c sin psi_i + y_c cos psi_i + r_c th_c)`` tangentially; its force drives the
 carrier, as in ``pin_compliant``. The inertia matrix is diagonal: masses on translations,
@@ -113,6 +114,12 @@ class LumpedPlanetarySet:
         (sun, ring, carrier) torsional dampers [N m s/rad].
     bearing_damping : tuple of float
         (sun, ring, carrier, planet) bearing dampers [N s/m].
+    planet_bearing_stiffnesses : tuple of float
+        Each planet's own bearing stiffness [N/m] (an asymmetric carrier); empty: every
+        planet has ``bearing_stiffness[3]``.
+    planet_bearing_dampings : tuple of float
+        Each planet's own bearing damper [N s/m]; empty: every planet has
+        ``bearing_damping[3]``.
     speed_ratio : float
         Sun speed over carrier speed, ``1 + Z_r/Z_s`` [-] (for the sun's load T/n).
     """
@@ -128,15 +135,28 @@ class LumpedPlanetarySet:
     torsional_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
     bearing_damping: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     speed_ratio: float = 5.0
+    planet_bearing_stiffnesses: tuple[float, ...] = ()
+    planet_bearing_dampings: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.planet_angles) < 1:
             raise ValueError(f"planet_angles={self.planet_angles!r} must hold a planet")
         if not all(m > 0 for m in (*self.masses, *self.inertias)):
             raise ValueError(f"masses={self.masses!r}, inertias={self.inertias!r} must be > 0")
-        k_planet = self.bearing_stiffness[3]
-        if not (0.0 < k_planet < math.inf):
-            raise ValueError(f"planet bearing stiffness {k_planet!r} N/m must be finite and > 0")
+        for name in ("planet_bearing_stiffnesses", "planet_bearing_dampings"):
+            values = getattr(self, name)
+            if values and len(values) != self.planets:
+                raise ValueError(
+                    f"{name}={list(values)!r} must have one entry per planet ({self.planets})"
+                )
+        for k_planet in (self.bearing_stiffness[3], *self.planet_bearing_stiffnesses):
+            if not (0.0 < k_planet < math.inf):
+                raise ValueError(
+                    f"planet bearing stiffness {k_planet!r} N/m must be finite and > 0"
+                )
+        for c_planet in self.planet_bearing_dampings:
+            if not c_planet >= 0.0:
+                raise ValueError(f"planet bearing damper {c_planet!r} N s/m must be >= 0")
         for value in (*self.torsional_stiffness, *self.bearing_stiffness):
             if not value >= 0.0:
                 raise ValueError(f"support stiffness {value!r} must be >= 0 or inf")
@@ -146,13 +166,20 @@ class LumpedPlanetarySet:
         """Number of planets N."""
         return len(self.planet_angles)
 
+    def planet_bearing(self, planet: int) -> tuple[float, float]:
+        """Stiffness [N/m] and damper [N s/m] of planet ``planet``'s (0-based) bearing."""
+        k = self.planet_bearing_stiffnesses or (self.bearing_stiffness[3],) * self.planets
+        c = self.planet_bearing_dampings or (self.bearing_damping[3],) * self.planets
+        return k[planet], c[planet]
+
 
 def lumped_set(params: PlanetaryModelParameters) -> LumpedPlanetarySet:
     """Lumped parameters of a scenario's gear set, shafts, bearings and damping ratios.
 
     Damping: shafts by Eq. 6 against the member's inertia (the carrier's with its planets,
     as in ``classical``), bearings ``2 xi sqrt(k m)`` against the member's mass, the planet
-    bearings with ``damping.planet_pin`` against the planet's mass (as ``pin_compliant``).
+    bearings with ``damping.planet_pin`` against the planet's mass (as ``pin_compliant``),
+    each planet's with its own stiffness when ``shafts.planet_pin_stiffnesses`` gives them.
     """
     g = params.gearset
     sh = params.shafts
@@ -166,6 +193,8 @@ def lumped_set(params: PlanetaryModelParameters) -> LumpedPlanetarySet:
 
     def bearing_damper(ratio: float, k: float, m: float) -> float:
         return 0.0 if not math.isfinite(k) else 2.0 * ratio * math.sqrt(k * m)
+
+    pins = sh.planet_pin_stiffnesses
 
     return LumpedPlanetarySet(
         planet_angles=tuple(float(a) for a in g.planet_angles),
@@ -191,6 +220,8 @@ def lumped_set(params: PlanetaryModelParameters) -> LumpedPlanetarySet:
             bearing_damper(xi.planet_pin, bearing[3], mp),
         ),
         speed_ratio=1.0 + g.ring_teeth / g.sun_teeth,
+        planet_bearing_stiffnesses=pins,
+        planet_bearing_dampings=tuple(bearing_damper(xi.planet_pin, k, mp) for k in pins),
     )
 
 
@@ -271,12 +302,12 @@ def assemble_lumped(
         gyro[x, y], gyro[y, x] = -2.0 * member_mass[member], 2.0 * member_mass[member]
         centripetal[x, x] = centripetal[y, y] = -member_mass[member]
 
-    k_p, c_p = lumped.bearing_stiffness[3], lumped.bearing_damping[3]
     gs, gr = np.zeros((n_p, n)), np.zeros((n_p, n))
     for i, psi in enumerate(lumped.planet_angles):
         z, e, th = (index[f"planet{i + 1}{s}"] for s in ("_radial", "_tangential", ""))
         mass[z, z] = mass[e, e] = mp
         mass[th, th] = jp
+        k_p, c_p = lumped.planet_bearing(i)
         for vector in _planet_bearing_vectors(n, index, psi, i, rc):
             stiff += k_p * np.outer(vector, vector)
             damp += c_p * np.outer(vector, vector)

@@ -179,7 +179,8 @@ TABLE: tuple[Key | Section, ...] = (
         "N/m",
         ge=1e3,
         le=1e14,
-        doc="each planet's own k_pi (paper, pin_compliant; []: all planet_pin_stiffness_N_per_m)",
+        doc="each planet's own k_pi (paper, pin_compliant) or planet bearing "
+        "(translational_torsional); []: all planet_pin_stiffness_N_per_m",
     ),
     # -- translational-torsional model (Lin and Parker 1999; model/translational.py) --------
     _choice(

@@ -39,7 +39,7 @@ def static_torque_balance(model) -> dict:
     elif b.name == "translational_torsional":  # the planet bearings' tangential forces
         q = dict(zip(b.dofs, static.deflection, strict=True))
         tangential = [
-            model.params.shafts.planet_pin_stiffness
+            model.params.shafts.pin_stiffness(i)
             * (
                 q[f"planet{i + 1}_tangential"]
                 + q.get("carrier_x", 0.0) * math.sin(psi)
@@ -50,7 +50,10 @@ def static_torque_balance(model) -> dict:
         ]
     else:
         pins = [b.index(f"pin{i + 1}") for i in range(g.planets)]
-        tangential = model.params.shafts.planet_pin_stiffness * static.deflection[pins]
+        tangential = [
+            model.params.shafts.pin_stiffness(i) * static.deflection[pin]
+            for i, pin in enumerate(pins)
+        ]
     return {
         "input_Nm": float(motor),
         "output_Nm": float(output),
@@ -162,7 +165,7 @@ def compare_variants(scenario, variants, quiet: bool = False) -> list[VariantRes
     """Run ``scenario`` under each torque balance in ``variants``.
 
     ``'translational_torsional'`` runs Lin and Parker's model instead (``model.dofs``), with
-    the scenario's bearings and its ``planet_pin_stiffness`` as the planet bearings; the
+    the scenario's bearings and its planet pin stiffnesses as the planet bearings; the
     torque balances run torsional whatever the scenario's ``model.dofs``.
     """
     return [_variant(scenario, v, quiet) for v in variants]

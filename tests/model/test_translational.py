@@ -369,3 +369,102 @@ def test_floating_sun_follows_its_eccentric_offset():
     turn = np.angle(np.exp(1j * (np.arctan2(y, x) - expected)))
     assert np.max(np.abs(radius / 10e-6 - 1.0)) < 0.01
     assert np.degrees(np.max(np.abs(turn))) < 1.0
+
+
+def _with_pins(params, pins, bearings=None):
+    """``params`` with each planet's own bearing stiffness [N/m] (and central bearings)."""
+    options = params.options
+    if bearings is not None:
+        options = dataclasses.replace(options, bearings=BearingSupports(*bearings))
+    return dataclasses.replace(
+        params,
+        shafts=dataclasses.replace(params.shafts, planet_pin_stiffnesses=tuple(pins)),
+        options=options,
+    )
+
+
+def test_equal_planet_bearings_give_exactly_the_single_value_model():
+    """Every planet given the single value's stiffness: the same matrices, bit for bit."""
+    params = translational_parameters(*HELD_OUT[0], planet_bearing=4e8)
+    single = assemble_torque_balance(params, 4.1e8, 6.3e8)
+    each = assemble_torque_balance(_with_pins(params, [4e8] * 3), 4.1e8, 6.3e8)
+    assert each.dofs == single.dofs
+    for name in ("mass", "stiffness", "damping", "load_per_torque"):
+        assert np.array_equal(getattr(each, name), getattr(single, name)), name
+    softer = assemble_torque_balance(_with_pins(params, [4e8, 3e8, 4e8]), 4.1e8, 6.3e8)
+    assert not np.array_equal(softer.stiffness, single.stiffness)
+    assert not np.array_equal(softer.damping, single.damping)
+
+
+def test_each_planet_bearing_deflects_by_its_share_of_the_load_over_its_own_stiffness():
+    """A floating sun (no bearing, no shaft) on three planets is statically determinate: its
+    torque T/n and its two force balances give each sun mesh W = T / (3 n r_bs), and a planet
+    free to turn carries the same W on its ring mesh. Planet i's bearing then holds the two
+    mesh forces, W (sin a_s - sin a_r) radially and W (cos a_s + cos a_r) tangentially, and
+    deflects by them over its own k_i. Hand geometry (standard centre distance, involute base
+    circles); the model's static deflection at its (constant) mesh stiffness."""
+    zs, zp, zr = 18, 28, 75
+    params = translational_parameters(3, zs, zp, zr, bearings=(0.0, 5e8, 3e8))
+    params = dataclasses.replace(
+        params, shafts=dataclasses.replace(params.shafts, sun=TorsionalShaft(0.0))
+    )
+    pins = (4e8, 1e8, 2.5e8)
+    model = Structure(_with_pins(params, pins))
+    static = np.linalg.solve(model.stiffness, 75.0 * model.balance.load_per_torque)
+    q = dict(zip(model.dofs, static, strict=True))
+    module, alpha = 1.5e-3, math.radians(20)
+    rbs, rbp, rbr = (module * z * math.cos(alpha) / 2 for z in (zs, zp, zr))
+    rc = module * (zs + zp) / 2
+    a_s, a_r = math.acos((rbs + rbp) / rc), math.acos((rbr - rbp) / rc)
+    w = 75.0 / ((1 + zr / zs) * 3 * rbs)
+    xc, yc = q["carrier_x"], q["carrier_y"]
+    for i, k_i in enumerate(pins):
+        psi = 2 * math.pi * i / 3
+        radial = q[f"planet{i + 1}_radial"] - (xc * math.cos(psi) + yc * math.sin(psi))
+        tangential = q[f"planet{i + 1}_tangential"] - (
+            -xc * math.sin(psi) + yc * math.cos(psi) + rc * q["carrier"]
+        )
+        expected = w * np.array([math.sin(a_s) - math.sin(a_r), math.cos(a_s) + math.cos(a_r)])
+        np.testing.assert_allclose([radial, tangential], expected / k_i, rtol=1e-9)
+
+
+def _carrier_ser(pins):
+    """SER at 1x-3x mesh of realistic/sun_eccentricity (20 um transmission error at 30 deg)
+    on equally spaced planets with bearings ``pins`` [N/m], one carrier revolution."""
+    from planetias.diagnostics import analyze_abnormal
+    from planetias.model.orders import characteristic_orders
+    from planetias.model.simulation import Simulator
+    from planetias.scenarios.loader import load_scenario
+
+    scenario = load_scenario("realistic/sun_eccentricity").with_overrides(
+        [
+            "gearset.planet_position_error_deg=[]",
+            "simulation.carrier_revolutions=1",
+            f"model.planet_pin_stiffnesses_N_per_m={[float(k) for k in pins]!r}",
+        ]
+    )
+    model = PlanetaryModel(scenario.parameters)
+    solution = Simulator(model, scenario.simulation).run(floquet=False)
+    g = scenario.parameters.gearset
+    orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
+    analysis = analyze_abnormal(
+        solution.carrier_ias_fluctuation,
+        scenario.simulation.samples_per_revolution,
+        orders.sun_fault,
+        orders.mesh,
+    )
+    return np.asarray(analysis.ser.values, dtype=float)[:3]
+
+
+def pin_softening_table(softenings=(0.0, 0.03, 0.1, 0.3, 0.5), k=3.8e8):
+    """SER at 1x-3x mesh with planet 1's bearing ``(1 - s) k`` (docs/validation.md 7.2)."""
+    return [(s, *_carrier_ser([(1.0 - s) * k, k, k])) for s in softenings]
+
+
+def test_one_softer_planet_bearing_lets_the_offset_reach_the_carrier():
+    """Equal bearings cancel the offset sun's transmission error in the carrier (SER at the
+    numerical floor, measured 1.3e-6); planet 1's 30 % softer bearing breaks the
+    cancellation (measured SER 1x 6.1e-3, docs/validation.md 7.2)."""
+    (_, symmetric, _, _), (_, softer, _, _) = pin_softening_table((0.0, 0.3))
+    assert symmetric < 1e-5, symmetric
+    assert softer > 3e-3, softer

@@ -272,11 +272,9 @@ def test_per_planet_lists_need_one_entry_per_planet_and_echo_the_bad_value():
             "paper/healthy", overrides=['model.planet_pin_stiffnesses_N_per_m=[3e6, "x", 1]']
         )
     assert "\n" not in str(error.value)
-    translational = [
+    translational = [  # the planet bearings of the Lin-Parker model
         "model.dofs=translational_torsional",
         "model.planet_pin_stiffnesses_N_per_m=[1e8, 2e8, 3e8]",
     ]
-    with pytest.raises(
-        ScenarioError, match=r"^.*model\.planet_pin_stiffnesses_N_per_m: .*torsional"
-    ):
-        load_scenario("paper/healthy", overrides=translational)
+    p = load_scenario("paper/healthy", overrides=translational).parameters
+    assert [p.shafts.pin_stiffness(i) for i in range(3)] == [1e8, 2e8, 3e8]
