@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from .eccentricity_mechanism import eccentricity_pair
 from .result import Adequacy, CandidateFit
 from .uncertainty import Z95, depth_and_phase
 
@@ -14,17 +15,19 @@ __all__ = ["adequacy", "refine_nested", "resolved"]
 
 
 def resolved(fit: CandidateFit, effect: str) -> bool:
-    """Whether ``fit``'s estimate of an effect stands out of zero (beyond 1.96 sigma)."""
+    """Whether ``fit``'s estimate of an effect (``stiffness_loss`` or ``eccentricity``, the
+    depth or the offset) stands out of zero (beyond 1.96 sigma)."""
     if not fit.converged or fit.covariance is None:
         return True  # nothing to say it does not: leave the fit as it is
     if effect == "stiffness_loss":
         std = fit.std.get("stiffness_loss", math.inf)
         return math.isfinite(std) and fit.values["stiffness_loss"] > Z95 * std
-    i, j = fit.unknowns.index("eccentricity_a"), fit.unknowns.index("eccentricity_b")
+    pair = eccentricity_pair(fit.unknowns)
+    if pair is None:
+        raise ValueError(f"the {fit.candidate} fit has no eccentricity to resolve")
+    i, j = (fit.unknowns.index(n) for n in pair)
     depth, depth_std, _, _ = depth_and_phase(
-        fit.values["eccentricity_a"],
-        fit.values["eccentricity_b"],
-        fit.covariance[np.ix_([i, j], [i, j])],
+        fit.values[pair[0]], fit.values[pair[1]], fit.covariance[np.ix_([i, j], [i, j])]
     )
     return math.isfinite(depth_std) and depth > Z95 * depth_std
 
@@ -57,7 +60,7 @@ def refine_nested(fits, start, run, warm) -> None:
         if effect == "stiffness_loss":
             values.update(stiffness_loss=0.0, fault_tooth=0.0)
         else:
-            values.update(eccentricity_a=0.0, eccentricity_b=0.0)
+            values.update(dict.fromkeys(eccentricity_pair(big.unknowns), 0.0))
         if small.fault_tooth is not None:
             values["fault_tooth"] = float(small.fault_tooth)
         label = f"from the {larger} fit without its {effect.replace('_', ' ')}"

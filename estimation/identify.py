@@ -9,7 +9,9 @@ The sequence (periodic mode; the multiple-shooting mode refines each fit afterwa
 3. *localized fault*: every tooth up to Z_s/N scored against the healthy residual
    (:func:`.multistart.fault_scores`); the best is fitted with the loss free, the next
    (when its score is at least a quarter of the best's) screened from the best's optimum;
-4. *eccentricity*: (a, b) seeded by :func:`.multistart.eccentricity_seeds`;
+4. *eccentricity*: (a, b) seeded by :func:`.multistart.eccentricity_seeds` (Eq. 14's depth)
+   or :func:`.multistart.offset_seeds` (the sun offset's transmission error [um]), as
+   :mod:`.eccentricity_mechanism` decides for the gear set;
 5. *both*: the fault's tooth and loss with the eccentricity fit's phase, fitted, then the
    eccentricity turned by 360/N and 720/N degrees from that optimum and screened (the turns
    are equivalent alone, not beside a fault: :func:`.multistart.multistart`);
@@ -37,8 +39,9 @@ from planetias.model.parameters import Condition
 from .candidate import candidate_fit
 from .conclusion import adequacy, refine_nested, resolved
 from .data import MeasuredIAS, RecordingError, assess_recording
+from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
 from .integration import LineIntegrators
-from .multistart import Start, eccentricity_seeds, fault_scores, multistart
+from .multistart import Start, eccentricity_seeds, fault_scores, multistart, offset_seeds
 from .observation import EncoderObservation
 from .periodic_fit import PeriodicModel, PeriodicResiduals, lines_per_period
 from .preparation import (
@@ -95,6 +98,10 @@ class Identifier:
         g = parameters.gearset
         self.orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
         self.symmetry = symmetry_of(g)
+        self.mechanism = mechanism(
+            self.settings.eccentricity_model or default_mechanism(parameters)
+        )
+        self.carrier_symmetric = carrier_is_symmetric(parameters)
         self.operating = parameters.operating
         self.damping = parameters.damping
 
@@ -102,7 +109,7 @@ class Identifier:
     def reference(self, data: MeasuredIAS) -> dict:
         """The starting values: healthy, speed from the mean IAS, the scenario's load."""
         ref = dict(zip(PARAMETER_NAMES, self.model.nominal_parameters, strict=True))
-        ref.update(stiffness_loss=0.0, eccentricity_a=0.0, eccentricity_b=0.0, fault_tooth=0.0)
+        ref.update(stiffness_loss=0.0, fault_tooth=0.0, **self.mechanism.zero())
         ref["input_speed"] = float(data.speed.mean()) * self.model.ratio
         ref.update(encoder_offset=0.0, ias_offset=0.0)
         return ref
@@ -262,29 +269,46 @@ class Identifier:
         _, _, fit_f = run("localized fault", starts, lambda i: chosen[i].tooth, relay_tooth)
 
         # eccentricity
-        seeds = eccentricity_seeds(res_h, out_h.z, out_h.jacobian, s.eccentricity_starts)
+        mech = self.mechanism
+        ab = mech.unknowns
+        seeding = eccentricity_seeds if mech.name == "modulation" else offset_seeds
+        seeds = seeding(res_h, out_h.z, out_h.jacobian, s.eccentricity_starts)
         notes["depth_square_signature"] = seeds.square_signature
-        ab = ("eccentricity_a", "eccentricity_b")
+        notes["offset_signatures"] = seeds.linear_signatures
         starts = [
             start(
-                f"depth {depth:.2f}, phase {math.degrees(phase):.0f} deg",
+                mech.label(size, phase),
                 (*ab, *nuisance),
                 healthy,
-                {
-                    "eccentricity_a": depth * math.cos(phase),
-                    "eccentricity_b": depth * math.sin(phase),
-                },
+                mech.values_of(size, phase),
                 warm,
             )
-            for depth, phase in seeds.starts
+            for size, phase in seeds.starts
         ]
-        _, _, fit_e = run("eccentricity", starts, lambda i: None)
+        res_e, out_e, fit_e = run("eccentricity", starts, lambda i: None)
 
-        # both: the eccentricity turned by 0, 360/N, 720/N degrees beside the fault
-        tooth = fit_f.fault_tooth
-        a, b = fit_e.values["eccentricity_a"], fit_e.values["eccentricity_b"]
-        depth = min(max(math.hypot(a, b), 0.05), 0.85)
-        phase = math.atan2(b, a)
+        # both: the fault's tooth scored again beside the fitted eccentricity (against the
+        # healthy residual an eccentricity's signature can outweigh the fault's and pick
+        # another tooth: tooth 1 for tooth 0 beside a 20 um offset, measured), then the
+        # eccentricity turned by 0, 360/N, 720/N degrees
+        tooth, base = fit_f.fault_tooth, fit_f.values
+        if fit_e.converged:
+            if out_e.jacobian is None:
+                res_e.residuals(out_e.z)
+                out_e = dataclasses.replace(out_e, jacobian=res_e.jacobian(out_e.z))
+            beside = fault_scores(res_e, out_e.z, out_e.jacobian, teeth)
+            notes["tooth_scores_beside_eccentricity"] = {
+                sc.tooth: sc.chi2_decrease for sc in beside
+            }
+            if beside[0].loss > 0 and beside[0].tooth != tooth:
+                tooth = beside[0].tooth
+                loss = min(max(beside[0].loss, 0.02), 0.9)
+                base = dict(fit_e.values, fault_tooth=float(tooth), stiffness_loss=loss)
+                log.info(
+                    "both: tooth %d beside the eccentricity (alone: %d)", tooth, fit_f.fault_tooth
+                )
+        size, phase = mech.size_and_phase(fit_e.values)
+        size = min(max(size, mech.small), mech.largest)
         turns = self.symmetry.planets if self.symmetry.tooth_shift else 1
         condition = ("stiffness_loss", *ab)
         starts = []
@@ -293,8 +317,8 @@ class Identifier:
             st = start(
                 f"tooth {tooth}, phase {math.degrees(ph):.0f} deg",
                 (*condition, *nuisance),
-                fit_f.values,
-                {"eccentricity_a": depth * math.cos(ph), "eccentricity_b": depth * math.sin(ph)},
+                base,
+                mech.values_of(size, ph),
                 warm,
             )
             starts.append(dataclasses.replace(st, meta={"turn_deg": 360.0 * j / turns}))
@@ -302,11 +326,8 @@ class Identifier:
         def relay(start_j, values):
             """The start's turn of the eccentricity applied to the first start's optimum."""
             turn = math.radians(start_j.meta.get("turn_deg", 0.0))
-            a0, b0 = values["eccentricity_a"], values["eccentricity_b"]
-            turned = {
-                "eccentricity_a": math.cos(turn) * a0 - math.sin(turn) * b0,
-                "eccentricity_b": math.sin(turn) * a0 + math.cos(turn) * b0,
-            }
+            size_0, phase_0 = mech.size_and_phase(values)
+            turned = mech.values_of(size_0, phase_0 + turn)
             problem = EstimationProblem(
                 self.model, self.ppr, start_j.residuals.problem.names, values
             )
@@ -325,9 +346,7 @@ class Identifier:
             first = fits["both"]
             values = dict(nested.values)
             if nested is fit_f:
-                values.update(
-                    eccentricity_a=0.05 * math.cos(phase), eccentricity_b=0.05 * math.sin(phase)
-                )
+                values.update(mech.values_of(mech.small, phase))
             else:
                 values.update(stiffness_loss=0.02, fault_tooth=float(tooth))
             again = [
@@ -425,6 +444,7 @@ class Identifier:
             adequacy=adequacy_,
             best_candidate=verdict,
             speed_drift_percent=notes.get("speed_drift_percent", math.nan),
+            eccentricity_model=self.mechanism.name,
         )
 
     def _curves(self, fit: CandidateFit, average) -> dict:

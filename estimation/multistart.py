@@ -15,6 +15,10 @@ through ``depth^3`` terms of period 360/N degrees, on top of a phase-independent
 ``depth^2`` term. Three evaluations at one depth and phases 0, 40, 80 degrees separate the
 two (``U`` and the third harmonic ``H`` in the phase), and a grid over depth and phase of
 ``(D/d0)^2 U + (D/d0)^3 Re(H exp(3 i phase))`` against the healthy residual gives the starts.
+
+The sun offset's transmission error acts at first order (:func:`offset_seeds`): two probes,
+one per component, give its signature, and the linear least-squares step from the healthy
+fit is the start.
 """
 
 from __future__ import annotations
@@ -37,11 +41,13 @@ __all__ = [
     "eccentricity_seeds",
     "fault_scores",
     "multistart",
+    "offset_seeds",
 ]
 
 _PROBE_LOSS = 0.3
 _PROBE_DEPTH = 0.5
 _PROBE_PHASES_DEG = (0.0, 40.0, 80.0)
+_PROBE_OFFSET_UM = 10.0
 
 
 @dataclass(frozen=True)
@@ -75,13 +81,17 @@ class EccentricitySeeds:
         Best grid points, best first [-], [rad].
     chi2_decrease : tuple of float
         Their linearised chi-square decrease [-].
-    square_signature : ndarray
-        Scaled residual change per unit depth squared (phase-independent part).
+    square_signature : ndarray or None
+        Scaled residual change per unit depth squared (phase-independent part; Eq. 14's
+        modulation).
+    linear_signatures : ndarray (m, 2) or None
+        Scaled residual changes per um of the offset's two components (transmission error).
     """
 
     starts: tuple
     chi2_decrease: tuple
-    square_signature: np.ndarray
+    square_signature: np.ndarray | None
+    linear_signatures: np.ndarray | None = None
 
 
 def _project(vectors: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
@@ -187,6 +197,34 @@ def eccentricity_seeds(
         tuple(base - float(best[i]) for i in chosen),
         square / d0**2,
     )
+
+
+def offset_seeds(
+    res: PeriodicResiduals, theta: np.ndarray, jacobian: np.ndarray, count: int = 1
+) -> EccentricitySeeds:
+    """Starts for the sun offset's ``(size [um], phase [rad])`` from its linear signature.
+
+    The scaled residual changes for ``eccentricity_offset_a`` and ``_b`` of
+    ``_PROBE_OFFSET_UM`` each, with what the nuisance unknowns absorb projected out, are
+    fitted to the healthy residual by linear least squares; the step is the first start,
+    the others are that size turned by ``360/count`` degrees.
+    """
+    base_p = res.problem.model_parameters(theta)[0]
+    loss = float(base_p[PARAMETER_INDEX["stiffness_loss"]])
+    changes = [
+        {"eccentricity_offset_a": _PROBE_OFFSET_UM, "stiffness_loss": loss},
+        {"eccentricity_offset_b": _PROBE_OFFSET_UM, "stiffness_loss": loss},
+    ]
+    signatures = np.column_stack(_signatures(res, theta, changes)) / _PROBE_OFFSET_UM
+    r = _project(res.residuals(theta)[:, None], jacobian)[:, 0]
+    sp = _project(signatures, jacobian)
+    step, *_ = np.linalg.lstsq(sp, -r, rcond=None)
+    size = min(float(np.hypot(*step)), 400.0)
+    size = max(size, _PROBE_OFFSET_UM / 10.0)
+    phase = math.atan2(step[1], step[0])
+    decrease = float(r @ r) - float(np.sum((r + sp @ step) ** 2))
+    starts = tuple((size, phase + 2.0 * math.pi * j / count) for j in range(count))
+    return EccentricitySeeds(starts, (decrease,) * count, None, signatures)
 
 
 @dataclass(frozen=True)

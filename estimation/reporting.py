@@ -152,13 +152,19 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
     else:
         teeth = _equivalent_teeth(tooth, sym, zs)
         note = f"sun tooth {tooth}"
-        if len(teeth) > 1:
+        if len(teeth) > 1 and ident.carrier_symmetric:
             note += (
                 f", indistinguishable from teeth {teeth} in the carrier IAS (identical planets "
                 "meshing in phase)"
             )
+        elif len(teeth) > 1:
+            note += (
+                f", or teeth {teeth}: the planets mesh in phase, and this carrier's small "
+                "asymmetry (position or mesh phase errors, unequal pins) is not searched to "
+                f"tell them apart (the tooth is reported modulo {sym.tooth_shift})"
+            )
     fault = _fitted(fits, "localized fault")
-    if fault is not None and len(fault.starts) > 1:
+    if verdict == "localized fault" and fault is not None and len(fault.starts) > 1:
         costs = sorted(fault.starts, key=lambda st: st["cost"])
         gap = 2.0 * (costs[1]["cost"] - costs[0]["cost"])
         note += (
@@ -167,42 +173,107 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
     return Estimate("fault_tooth", tooth, None, None, "tooth", True, note)
 
 
+def _size_note(ident, verdict) -> str:
+    mech = ident.mechanism
+    if mech.name == "modulation":
+        return (
+            "modulation depth of the sun-planet stiffness (Eq. 14); the carrier IAS sees it "
+            "at second order (phase-independent) and its phase at third"
+        )
+    note = (
+        "the sun's offset from its axis [um], a transmission error on every sun-planet line "
+        "of action; the carrier IAS sees it at first order through the carrier's asymmetry"
+    )
+    if ident.carrier_symmetric:
+        note += (
+            " (this scenario's planets are identical and equally spaced: the offset cancels "
+            "in the carrier torque to first order, so expect it not to be identifiable)"
+        )
+    return note
+
+
+def _what(mech) -> str:
+    return "depth" if mech.name == "modulation" else "offset"
+
+
+def _phase_absolute(ident) -> bool:
+    """Whether the eccentricity's phase is told apart over the whole turn: the offset's
+    signature on an asymmetric carrier comes from the asymmetry itself, which no turn of the
+    sun maps onto itself."""
+    return ident.mechanism.name == "transmission_error" and not ident.carrier_symmetric
+
+
+def _upper_bound(ident, ecc, notes) -> float:
+    """95 % upper bound on the size from the wider fit, else from the signatures."""
+    mech = ident.mechanism
+    upper = math.nan
+    if ecc is not None:
+        i, j = (ecc.unknowns.index(n) for n in mech.unknowns)
+        size, size_std, _, _ = depth_and_phase(
+            *(ecc.values[n] for n in mech.unknowns), ecc.covariance[np.ix_([i, j], [i, j])]
+        )
+        # the depth's interval is a bound only where it is resolved (its signature vanishes
+        # at zero depth); the offset's is linear, so its interval bounds it anywhere
+        if math.isfinite(size_std) and (mech.name != "modulation" or size_std < size):
+            upper = size + Z95 * size_std
+    if math.isfinite(upper):
+        return upper
+    jacobian = notes.get("healthy_jacobian")
+    if mech.name == "modulation" and notes.get("depth_square_signature") is not None:
+        upper = depth_detection_limit(notes["depth_square_signature"], jacobian)
+    elif notes.get("offset_signatures") is not None:
+        columns = np.asarray(notes["offset_signatures"]).T
+        upper = max(linear_detection_limit(c, jacobian) for c in columns)
+    if ecc is not None and math.isfinite(upper):
+        upper = max(upper, mech.size_and_phase(ecc.values)[0])
+    return upper
+
+
 def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, float | None]:
     sel = fits[verdict]
     sym = ident.symmetry
-    period = sym.phase_period_deg
-    if "eccentricity_a" in sel.unknowns:
-        i, j = sel.unknowns.index("eccentricity_a"), sel.unknowns.index("eccentricity_b")
+    mech = ident.mechanism
+    absolute = _phase_absolute(ident)
+    period = 360.0 if absolute else sym.phase_period_deg
+    if absolute:
+        phase_note = (
+            "the carrier's asymmetry (planet position or mesh phase errors, unequal pins) "
+            "fixes the offset's phase: every phase is told apart"
+        )
+    elif sym.tooth_shift:
+        phase_note = f"modulo {period:g} deg: {sym.note}"
+    else:
+        phase_note = "the carrier IAS tells every phase apart"
+    if mech.unknowns[0] in sel.unknowns:
+        i, j = (sel.unknowns.index(n) for n in mech.unknowns)
         cov = sel.covariance[np.ix_([i, j], [i, j])]
-        depth, depth_std, phase, phase_std = depth_and_phase(
-            sel.values["eccentricity_a"], sel.values["eccentricity_b"], cov
+        size, size_std, phase, phase_std = depth_and_phase(
+            *(sel.values[n] for n in mech.unknowns), cov
         )
         phase_deg = math.degrees(phase)
-        tooth = sel.fault_tooth if sel.fault_tooth is not None else 0
-        _, phase_c = canonical_fault_and_phase(
-            tooth, phase_deg, sym, ident.model.params.gearset.sun_teeth
-        )
-        resolved = math.isfinite(depth_std) and depth > Z95 * depth_std
-        depth_e = Estimate(
-            "eccentricity_depth",
-            depth,
-            depth_std,
-            interval(depth, depth_std, 0.0, 0.9),
-            "-",
-            math.isfinite(depth_std),
-            "modulation depth of the sun-planet stiffness (Eq. 14); the carrier IAS sees it "
-            "at second order (phase-independent) and its phase at third",
+        if absolute:
+            phase_c = phase_deg % 360.0
+        else:
+            tooth = sel.fault_tooth if sel.fault_tooth is not None else 0
+            _, phase_c = canonical_fault_and_phase(
+                tooth, phase_deg, sym, ident.model.params.gearset.sun_teeth
+            )
+        resolved = math.isfinite(size_std) and size > Z95 * size_std
+        size_e = Estimate(
+            mech.estimate,
+            size,
+            size_std,
+            interval(size, size_std, 0.0, mech.bound),
+            mech.unit,
+            math.isfinite(size_std),
+            _size_note(ident, verdict),
         )
         std_deg = math.degrees(phase_std) if math.isfinite(phase_std) else math.inf
-        note = (
-            f"modulo {period:g} deg: {sym.note}"
-            if sym.tooth_shift
-            else "the carrier IAS tells every phase apart"
-        )
+        note = phase_note
         if not resolved:
             note = (
-                "not identifiable: the depth is consistent with zero, and a zero eccentricity "
-                "has no phase; " + note
+                f"not identifiable: the {_what(mech)} is consistent with zero, and a zero "
+                "eccentricity has no phase; " + note
             )
         ci = (
             (phase_c - Z95 * std_deg, phase_c + Z95 * std_deg)
@@ -210,38 +281,33 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
             else (0.0, period)
         )
         phase_e = Estimate("eccentricity_phase_deg", phase_c, std_deg, ci, "deg", resolved, note)
-        return depth_e, phase_e, phase_deg
+        return size_e, phase_e, None if absolute else phase_deg
     wider = "eccentricity" if verdict == "healthy" else "both"
-    ecc = _fitted(fits, wider)
-    upper = math.nan
-    if ecc is not None:
-        i, j = ecc.unknowns.index("eccentricity_a"), ecc.unknowns.index("eccentricity_b")
-        depth, depth_std, _, _ = depth_and_phase(
-            ecc.values["eccentricity_a"],
-            ecc.values["eccentricity_b"],
-            ecc.covariance[np.ix_([i, j], [i, j])],
-        )
-        if math.isfinite(depth_std) and depth_std < depth:
-            upper = depth + Z95 * depth_std
-    if not math.isfinite(upper) and notes.get("depth_square_signature") is not None:
-        upper = depth_detection_limit(
-            notes["depth_square_signature"], notes.get("healthy_jacobian")
-        )
-        if ecc is not None:
-            upper = max(
-                upper, math.hypot(ecc.values["eccentricity_a"], ecc.values["eccentricity_b"])
-            )
-    depth_e = Estimate(
-        "eccentricity_depth",
+    upper = _upper_bound(ident, _fitted(fits, wider), notes)
+    what = _what(mech)
+    size_e = Estimate(
+        mech.estimate,
         0.0,
         None,
-        (0.0, min(upper, 0.9)),
-        "-",
+        (0.0, min(upper, mech.bound)),
+        mech.unit,
         True,
         f"no eccentricity in the selected {verdict!r} model; the upper end of the interval is "
         f"the 95 % bound from the {wider!r} fit, the selected model with an eccentricity added "
-        "(its interval, or where the depth-squared signature would raise chi-square by 3.84: "
-        "the Jacobian of the carrier IAS with respect to (a, b) vanishes at zero depth)",
+        + (
+            "(its interval, or where the depth-squared signature would raise chi-square by "
+            "3.84: the Jacobian of the carrier IAS with respect to (a, b) vanishes at zero "
+            "depth)"
+            if what == "depth"
+            else "(its interval, or where the offset's linear signature would raise chi-square "
+            "by 3.84 in its weaker direction)"
+        )
+        + (
+            "; this scenario's planets are identical and equally spaced, so the offset cancels "
+            "in the carrier torque to first order: an offset up to the bound goes unseen here"
+            if what == "offset" and ident.carrier_symmetric
+            else ""
+        ),
     )
     phase_e = Estimate(
         "eccentricity_phase_deg",
@@ -251,21 +317,17 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
         "deg",
         False,
         "not identifiable: a zero eccentricity has no phase"
-        + (
-            f" (and a nonzero one only modulo {period:g} deg: {sym.note})"
-            if sym.tooth_shift
-            else ""
-        ),
+        + (f" (and a nonzero one only modulo {period:g} deg: {sym.note})" if period < 360 else ""),
     )
-    return depth_e, phase_e, None
+    return size_e, phase_e, None
 
 
 def condition_estimates(ident, verdict: str, fits: dict, notes: dict) -> dict:
     """The estimates of the selected model: condition first, then the nuisance quantities."""
-    depth, phase, phase_deg = _eccentricity(ident, verdict, fits, notes)
+    size, phase, phase_deg = _eccentricity(ident, verdict, fits, notes)
     out = {
         "tooth_stiffness_loss": _loss(verdict, fits, notes),
-        "eccentricity_depth": depth,
+        size.name: size,
         "eccentricity_phase_deg": phase,
         "fault_tooth": _tooth(ident, verdict, fits, phase_deg),
     }

@@ -284,7 +284,8 @@ class Identification:
     criterion : str
         ``bic`` or ``aic``: what chose the best-fitting candidate.
     estimates : dict of str -> Estimate
-        ``tooth_stiffness_loss``, ``eccentricity_depth``, ``eccentricity_phase_deg``,
+        ``tooth_stiffness_loss``, ``eccentricity_depth`` (Eq. 14's modulation) or
+        ``eccentricity_offset_um`` (the offset's transmission error), ``eccentricity_phase_deg``,
         ``fault_tooth`` and the nuisance quantities, from the selected model.
     selected : CandidateFit
         The selected model's fit.
@@ -321,6 +322,9 @@ class Identification:
     speed_drift_percent : float
         Slow change of the mean speed over the record that was divided out before the
         period average, peak to peak [% of the mean] (NaN when not assessed).
+    eccentricity_model : str
+        How the eccentricity candidates' eccentricity acted: ``modulation`` or
+        ``transmission_error`` (:mod:`.eccentricity_mechanism`).
     """
 
     verdict: str
@@ -341,6 +345,7 @@ class Identification:
     adequacy: Adequacy | None = None
     best_candidate: str = ""
     speed_drift_percent: float = math.nan
+    eccentricity_model: str = "modulation"
 
     @property
     def conclusive(self) -> bool:
@@ -362,6 +367,7 @@ class Identification:
             "verdict": self.verdict,
             "best_candidate": self.best_candidate or self.verdict,
             "criterion": self.criterion,
+            "eccentricity_model": self.eccentricity_model,
             "adequacy": None if self.adequacy is None else self.adequacy.as_dict(),
             "estimates_are": (
                 "estimates of the selected model"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from .eccentricity_mechanism import mechanism
 from .problem import DEFAULT_NUISANCE, NUISANCE_UNKNOWNS
 from .selection import CRITERIA
 from .solve import GaussNewtonSettings
@@ -60,6 +61,10 @@ class IdentificationSettings:
     remove_drift : bool
         Divide a slow drift of the mean speed out of the record before the period average
         (periodic mode; :meth:`.data.MeasuredIAS.without_drift`).
+    eccentricity_model : {None, 'modulation', 'transmission_error'}
+        How the eccentricity candidates' eccentricity acts (:mod:`.eccentricity_mechanism`):
+        Eq. 14's depth or the sun's offset [um]; None: the scenario's
+        (:func:`.eccentricity_mechanism.default_mechanism`).
     """
 
     mode: str = "periodic"
@@ -74,6 +79,7 @@ class IdentificationSettings:
     node_lines: int | None = None
     adequacy_threshold: float = ADEQUACY_THRESHOLD
     remove_drift: bool = True
+    eccentricity_model: str | None = None
 
     def __post_init__(self) -> None:
         if not (
@@ -89,6 +95,8 @@ class IdentificationSettings:
             )
         if self.mode not in MODES:
             raise ValueError(f"mode={self.mode!r} is not one of {MODES}")
+        if self.eccentricity_model is not None:
+            mechanism(self.eccentricity_model)
         if self.criterion not in CRITERIA:
             raise ValueError(f"criterion={self.criterion!r} is not one of {CRITERIA}")
         bad = [n for n in self.nuisance if n not in NUISANCE_UNKNOWNS]

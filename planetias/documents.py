@@ -7,11 +7,17 @@ import math
 from typing import Any
 
 __all__ = [
+    "ECCENTRICITY_SIZES",
     "SPEED_TOLERANCE",
     "diagnosis_document",
     "diagnosis_summary",
     "identification_document",
 ]
+
+#: The eccentricity's size in an identification document: Eq. 14's depth [-] or the sun's
+#: offset [um] (the estimates of ``planetias.estimation.eccentricity_mechanism.MECHANISMS``,
+#: named here so that importing the face loads no CasADi; a test compares the two).
+ECCENTRICITY_SIZES = ("eccentricity_depth", "eccentricity_offset_um")
 
 #: Relative difference of the recording's mean speed from the scenario's that earns a caveat.
 SPEED_TOLERANCE = 0.05
@@ -100,7 +106,8 @@ def identification_document(result, recording_source: str, scenario_name: str) -
         "scenario": scenario_name,
         "verdict": out.pop("verdict"),
         "tooth_stiffness_loss": out.pop("tooth_stiffness_loss"),
-        "eccentricity_depth": out.pop("eccentricity_depth"),
+        "eccentricity_model": out.pop("eccentricity_model"),
+        **{k: out.pop(k) for k in ECCENTRICITY_SIZES if k in out},
         "eccentricity_phase_deg": out.pop("eccentricity_phase_deg"),
         "fault_tooth": tooth["value"] if tooth["value"] is None else int(tooth["value"]),
         "fault_tooth_detail": tooth,

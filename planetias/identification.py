@@ -105,6 +105,7 @@ def identification_settings(
     criterion: str = "bic",
     nuisance: Sequence[str] | None = None,
     max_iterations: int = 40,
+    eccentricity_model: str | None = None,
 ):
     """:class:`~planetias.estimation.IdentificationSettings` from :func:`identify`'s options."""
     from planetias.estimation import IdentificationSettings
@@ -118,6 +119,7 @@ def identification_settings(
         "mode": mode,
         "criterion": criterion,
         "solver": GaussNewtonSettings(max_iterations=int(max_iterations)),
+        "eccentricity_model": eccentricity_model,
     }
     if nuisance is not None:
         if isinstance(nuisance, str):
@@ -152,6 +154,7 @@ def identify(
     criterion: str = "bic",
     nuisance: Sequence[str] | None = None,
     max_iterations: int = 40,
+    eccentricity_model: str | None = None,
     first_line: int | None = None,
     ppr: int | None = None,
     channel: str | None = None,
@@ -179,6 +182,11 @@ def identify(
         mesh_stiffness_factor, encoder_offset``).
     max_iterations : int
         Gauss-Newton iterations per fit.
+    eccentricity_model : {None, 'modulation', 'transmission_error'}
+        How the eccentricity candidates' eccentricity acts: Eq. 14's depth [-] or the sun's
+        offset [um] (estimate ``eccentricity_offset_um``). None: the scenario's own
+        eccentricity model when it has one, else ``transmission_error`` for the
+        translational-torsional model and ``modulation`` for the torsional balances.
     first_line : int, optional
         Encoder line of the first pulse (default the recording's ``first_pulse_line``, else 1).
     ppr : int, optional
@@ -200,7 +208,11 @@ def identify(
         The selected candidate's own fit did not converge.
     """
     settings = identification_settings(
-        mode=mode, criterion=criterion, nuisance=nuisance, max_iterations=max_iterations
+        mode=mode,
+        criterion=criterion,
+        nuisance=nuisance,
+        max_iterations=max_iterations,
+        eccentricity_model=eccentricity_model,
     )
     prepared = prepare_identification(
         recording,

@@ -19,6 +19,7 @@ _DPI = 120
 _QUANTITIES = (
     ("tooth_stiffness_loss", "tooth stiffness loss [-]"),
     ("eccentricity_depth", "eccentricity depth [-]"),
+    ("eccentricity_offset_um", "sun offset [um]"),
 )
 
 
@@ -62,7 +63,7 @@ def batch_figure(rows: list[dict], path: str | Path) -> Path:
     """Verdicts per gearbox and the estimates of every recording (``summary.png``)."""
     import numpy as np
 
-    figure, axes = _figure(1, 3, (13, 4.2))
+    figure, axes = _figure(1, 1 + len(_QUANTITIES), (4.4 * (1 + len(_QUANTITIES)), 4.2))
     counts_ax, *estimate_axes = axes[0]
     gearboxes = sorted({r["gearbox"] or "" for r in rows})
     labels = sorted({_label(r) for r in rows})

@@ -29,6 +29,7 @@ __all__ = [
 ESTIMATES = (
     "tooth_stiffness_loss",
     "eccentricity_depth",
+    "eccentricity_offset_um",
     "eccentricity_phase_deg",
     "load_torque",
     "input_speed",

@@ -24,7 +24,7 @@ from .batch_manifest import time_value
 __all__ = ["TREND_QUANTITIES", "gearbox_trends", "trend_changes", "trend_csv"]
 
 #: The estimates followed over time.
-TREND_QUANTITIES = ("tooth_stiffness_loss", "eccentricity_depth")
+TREND_QUANTITIES = ("tooth_stiffness_loss", "eccentricity_depth", "eccentricity_offset_um")
 
 
 def _interval(row: dict, name: str):

@@ -135,11 +135,15 @@ def estimates_figure(result):
     axes = fig.subplots(4, 1)
     est = result.estimates
     _interval_panel(axes[0], est["tooth_stiffness_loss"], "tooth stiffness loss [-]")
-    _interval_panel(axes[1], est["eccentricity_depth"], "eccentricity depth [-]")
+    if "eccentricity_offset_um" in est:
+        _interval_panel(axes[1], est["eccentricity_offset_um"], "sun offset [um]")
+    else:
+        _interval_panel(axes[1], est["eccentricity_depth"], "eccentricity depth [-]")
+    phase = est["eccentricity_phase_deg"]
     period = result.symmetry.phase_period_deg
-    _interval_panel(
-        axes[2], est["eccentricity_phase_deg"], f"eccentricity phase [deg, modulo {period:g}]"
-    )
+    # the note says when every phase is told apart (no symmetry, or an asymmetric carrier)
+    modulo = "" if "every phase" in phase.note else f", modulo {period:g}"
+    _interval_panel(axes[2], phase, f"eccentricity phase [deg{modulo}]")
     names = [e.candidate for e in result.evidence]
     weights = [e.bic_weight for e in result.evidence]
     deltas = [e.delta_bic for e in result.evidence]

@@ -28,13 +28,7 @@ from typing import Any
 
 from .identify_report import say_identification, write_not_converged, write_refusal
 from .pulse_options import add_pulse_options, say_report
-from .support import (
-    CommandFailed,
-    add_command,
-    add_overrides_option,
-    emit_json,
-    load_from_args,
-)
+from .support import CommandFailed, add_command, add_overrides_option, emit_json, load_from_args
 
 __all__ = ["register"]
 
@@ -52,10 +46,11 @@ def register(subparsers: Any) -> None:
         help="identify the gearbox's condition from an encoder recording (model fit)",
         description="Read RECORDING, check its pulse train, and fit the model of SCENARIO's "
         "gear set to the carrier IAS by Gauss-Newton: healthy, localized fault, eccentricity "
-        "and both, selected by BIC. Prints the tooth stiffness loss, the eccentricity depth "
-        "and phase (modulo 360/N degrees: identical planets), the faulty tooth, each with its "
-        "standard deviation and 95 % interval, and the evidence. The scenario's condition is "
-        "ignored. With --out DIR, write identification.json and figures.",
+        "and both, selected by BIC. Prints the tooth stiffness loss, the eccentricity (Eq. "
+        "14's depth, or the sun's offset [um] for a transmission-error model) and its phase, "
+        "the faulty tooth, each with its standard deviation and 95 % interval, and the "
+        "evidence. The scenario's condition is ignored but for its eccentricity model. With "
+        "--out DIR, write identification.json and figures.",
     )
     parser.add_argument("recording", metavar="RECORDING", help="encoder recording to read")
     parser.add_argument(
@@ -101,6 +96,14 @@ def register(subparsers: Any) -> None:
         metavar="N",
         help="Gauss-Newton iterations allowed per fit (default 40)",
     )
+    parser.add_argument(
+        "--eccentricity-model",
+        choices=("modulation", "transmission_error"),
+        default=None,
+        help="Eq. 14's stiffness modulation (depth) or the sun offset's transmission error "
+        "[um] (default: the scenario's eccentricity model, else transmission_error for "
+        "translational_torsional dofs, modulation for the torsional balances)",
+    )
 
 
 def identify_command(args) -> int:
@@ -131,6 +134,7 @@ def identify_command(args) -> int:
         criterion=args.criterion,
         nuisance=nuisance,
         max_iterations=args.max_iterations,
+        eccentricity_model=args.eccentricity_model,
     )
     prepared = prepare_identification(
         args.recording,

@@ -37,7 +37,10 @@ def say_identification(doc: dict) -> None:
         if e["candidate"] != doc["best_candidate"]:
             print(f"  against {e['candidate']}: ΔBIC {e['delta_bic']:.4g} ({e['strength']})")
     print(f"tooth stiffness loss: {fmt(doc['tooth_stiffness_loss'])}")
-    print(f"eccentricity depth: {fmt(doc['eccentricity_depth'])}")
+    if "eccentricity_offset_um" in doc:
+        print(f"sun offset [um]: {fmt(doc['eccentricity_offset_um'])} (transmission error)")
+    else:
+        print(f"eccentricity depth: {fmt(doc['eccentricity_depth'])} (Eq. 14's modulation)")
     phase = doc["eccentricity_phase_deg"]
     print(f"eccentricity phase [deg]: {fmt(phase)}")
     if phase["value"] is not None:
