@@ -161,3 +161,16 @@ def test_a_large_integrator_is_interpreted_now_and_compiled_in_the_background(
     assert log[0].startswith("hit")
     np.testing.assert_allclose(later, first, rtol=1e-7, atol=1e-9)
     assert sorted(p.suffix for p in cache.iterdir()) == [".casadi"]  # spec and marker gone
+
+
+def test_the_suite_caches_in_its_own_shared_folder_and_children_inherit_it(
+    tmp_path_factory,
+):
+    base = tmp_path_factory.getbasetemp()  # pytest-N, or pytest-N/popen-gwK under xdist
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    folder = compiled_cache.cache_folder()
+    assert folder.parent.parent == shared
+    assert not folder.is_relative_to(os.path.expanduser("~/.cache"))
+    code = "from planetias.model.compiled_cache import cache_folder; print(cache_folder())"
+    child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert child.stdout.strip() == str(folder)
