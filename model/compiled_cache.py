@@ -31,6 +31,13 @@ The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``,
 time. Every hit, miss and fallback is logged on the logger ``planetias.model.compiled_cache``
 (INFO for hits and misses, WARNING when the cache cannot be used and the integrator is
 compiled for this process only).
+
+The folder's size is bounded: ``$PLANETIAS_CACHE_MAX_MB`` [MiB], default
+:data:`DEFAULT_LIMIT_MB` (2 GiB; the paper's state integrator is 0.8 MB, a variational one
+4-5 MB). A hit sets its entry's modification time to now, and after every write the entries
+least recently used (oldest modification time) are deleted until the rest fit, the one just
+written always kept. Eviction takes no lock either: an entry deleted under another process's
+feet is, to that process, a miss (it compiles and writes it again).
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -54,13 +62,26 @@ import numpy as np
 __all__ = [
     "BACKGROUND_STATES",
     "CACHE_ENV",
+    "DEFAULT_LIMIT_MB",
+    "LIMIT_ENV",
+    "CacheUsage",
     "cache_folder",
+    "cache_limit",
+    "cache_usage",
+    "clear_cache",
     "compiled_integrator",
     "entry_path",
+    "evict",
 ]
 
 #: Environment variable that names the cache folder (tests point it at a temporary folder).
 CACHE_ENV = "PLANETIAS_CACHE_DIR"
+
+#: Environment variable of the folder's size limit [MiB]; unset, empty or bad: the default.
+LIMIT_ENV = "PLANETIAS_CACHE_MAX_MB"
+
+#: The size limit when :data:`LIMIT_ENV` does not give one [MiB] (2 GiB).
+DEFAULT_LIMIT_MB = 2048
 
 #: From this many states on (the variational integrator: 156) the first build interprets and
 #: the compilation runs in a detached process (gcc took 10-27 s for it against 0.5-1.3 s for
@@ -71,6 +92,8 @@ _JIT_OPTIONS = ("jit", "compiler", "jit_options")
 _BUILDERS: list = []  # background compilers started here (kept: a dropped Popen warns)
 _BUILDING_EXPIRY = 3600.0  # [s]
 _FORMAT = "planetias-compiled-integrator 1"
+_MIB = 2**20  # [bytes]
+_SUFFIX = ".casadi"
 _TEMP_PREFIX = ".tmp-"
 
 logger = logging.getLogger("planetias.model.compiled_cache")
@@ -83,6 +106,132 @@ def cache_folder() -> Path:
         xdg = os.environ.get("XDG_CACHE_HOME")
         root = str(Path(xdg) / "planetias") if xdg else str(Path.home() / ".cache" / "planetias")
     return Path(root) / "compiled"
+
+
+def cache_limit() -> int:
+    """The folder's size limit [bytes]: ``$PLANETIAS_CACHE_MAX_MB`` [MiB] or the default.
+
+    A value that is not a number >= 0 is logged as one warning line and the default
+    (:data:`DEFAULT_LIMIT_MB`) is used: a typo in the environment never stops a fit.
+    """
+    text = os.environ.get(LIMIT_ENV, "").strip()
+    if not text:
+        return DEFAULT_LIMIT_MB * _MIB
+    try:
+        megabytes = float(text)
+    except ValueError:
+        megabytes = float("nan")
+    if not 0.0 <= megabytes < float("inf"):
+        logger.warning(
+            "%s=%r is not a size in MiB (a number >= 0): using the default %d",
+            LIMIT_ENV,
+            text,
+            DEFAULT_LIMIT_MB,
+        )
+        return DEFAULT_LIMIT_MB * _MIB
+    return int(megabytes * _MIB)
+
+
+@dataclass(frozen=True)
+class CacheUsage:
+    """What the compiled cache holds.
+
+    Attributes
+    ----------
+    folder : Path
+        :func:`cache_folder`.
+    entries : int
+        Number of entries.
+    total_bytes : int
+        Their total size [bytes].
+    limit_bytes : int
+        :func:`cache_limit` [bytes].
+    """
+
+    folder: Path
+    entries: int
+    total_bytes: int
+    limit_bytes: int
+
+
+def _entries(folder: Path) -> list[tuple[int, int, Path]]:
+    """``(mtime_ns, size [bytes], path)`` of each entry, oldest first (temporaries and
+    ``.building`` markers excluded; an entry gone while listing is left out)."""
+    found = []
+    try:
+        listing = list(os.scandir(folder))
+    except OSError:  # no folder yet, or not a folder
+        return []
+    for item in listing:
+        if not item.name.endswith(_SUFFIX) or item.name.startswith(_TEMP_PREFIX):
+            continue
+        try:
+            info = item.stat()
+        except OSError:
+            continue
+        found.append((info.st_mtime_ns, info.st_size, Path(item.path)))
+    return sorted(found)
+
+
+def cache_usage() -> CacheUsage:
+    """The folder, its number of entries, their total size and the limit."""
+    folder = cache_folder()
+    entries = _entries(folder)
+    return CacheUsage(folder, len(entries), sum(e[1] for e in entries), cache_limit())
+
+
+def _remove(entries) -> tuple[int, int]:
+    """Delete entries; ``(entries removed, bytes freed)`` (one already gone counts as removed)."""
+    removed = freed = 0
+    for _, size, path in entries:
+        try:
+            path.unlink()
+        except FileNotFoundError:
+            pass
+        except OSError as error:
+            logger.warning("cannot remove %s (%s)", path, error)
+            continue
+        removed, freed = removed + 1, freed + size
+    return removed, freed
+
+
+def evict(keep: Path | None = None) -> tuple[int, int]:
+    """Delete the least recently used entries until the rest fit in :func:`cache_limit`.
+
+    Parameters
+    ----------
+    keep : Path, optional
+        An entry never deleted (the one just written), even if it alone exceeds the limit.
+
+    Returns
+    -------
+    (int, int)
+        Entries removed, bytes freed.
+    """
+    limit = cache_limit()
+    entries = _entries(cache_folder())
+    excess = sum(e[1] for e in entries) - limit
+    doomed = []
+    for entry in entries:
+        if excess <= 0:
+            break
+        if entry[2] != keep:
+            doomed.append(entry)
+            excess -= entry[1]
+    removed, freed = _remove(doomed)
+    if removed:
+        logger.info(
+            "evicted %d entries (%.3g MiB) to stay under %.3g MiB",
+            removed,
+            freed / _MIB,
+            limit / _MIB,
+        )
+    return removed, freed
+
+
+def clear_cache() -> tuple[int, int]:
+    """Delete every entry (not the temporary files of writers at work): (removed, bytes)."""
+    return _remove(_entries(cache_folder()))
 
 
 @functools.cache
@@ -127,7 +276,7 @@ def _key(name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options
 
 def entry_path(name: str, key: str) -> Path:
     """The file of one entry [path]: the integrator's name and 32 hex digits of its key."""
-    return cache_folder() / f"{name}-{key[:32]}.casadi"
+    return cache_folder() / f"{name}-{key[:32]}{_SUFFIX}"
 
 
 def _read(path: Path):
@@ -145,10 +294,13 @@ def _read(path: Path):
         logger.warning("corrupt entry %s (checksum does not match): rebuilding it", path)
         return None
     try:
-        return ca.Function.deserialize(payload.decode())
+        function = ca.Function.deserialize(payload.decode())
     except (RuntimeError, UnicodeDecodeError) as error:
         logger.warning("unreadable entry %s (%s): rebuilding it", path, error)
         return None
+    with contextlib.suppress(OSError):  # used now: the last to be evicted (gone: no matter)
+        os.utime(path)
+    return function
 
 
 def _write(path: Path, function) -> None:
@@ -166,6 +318,7 @@ def _write(path: Path, function) -> None:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+    evict(keep=path)
 
 
 def _compile_in_background(path: Path, name, plugin, dae, t0, grid, options) -> bool:

@@ -174,3 +174,88 @@ def test_the_suite_caches_in_its_own_shared_folder_and_children_inherit_it(
     code = "from planetias.model.compiled_cache import cache_folder; print(cache_folder())"
     child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert child.stdout.strip() == str(folder)
+
+
+def _limit_to(monkeypatch, entries: float, size: int) -> None:
+    monkeypatch.setenv(compiled_cache.LIMIT_ENV, repr(entries * size / 2**20))
+
+
+def _age(path, seconds_ago: float) -> None:
+    import time
+
+    then = time.time() - seconds_ago
+    os.utime(path, (then, then))
+
+
+def test_least_recently_used_entries_are_evicted_and_a_hit_counts_as_a_use(
+    cache, caplog, monkeypatch
+):
+    _build(caplog, _oscillator(4.0), name="a")
+    _build(caplog, _oscillator(9.0), name="b")
+    (a,), (b,) = cache.glob("a-*.casadi"), cache.glob("b-*.casadi")
+    _age(a, 200)
+    _age(b, 100)  # a is the older...
+    assert _build(caplog, _oscillator(4.0), name="a")[1][0].startswith("hit")  # ...until used
+    _limit_to(monkeypatch, 2.5, max(a.stat().st_size, b.stat().st_size))
+    _, log = _build(caplog, _oscillator(16.0), name="c")
+    assert log[-1].startswith("miss") and any(m.startswith("evicted 1 entries") for m in log)
+    assert sorted(p.name[0] for p in cache.glob("*.casadi")) == ["a", "c"]  # b: least recent
+    _limit_to(monkeypatch, 0.5, a.stat().st_size)  # smaller than any entry
+    fresh, log = _build(caplog, _oscillator(25.0), name="d")
+    assert [p.name[0] for p in cache.glob("*.casadi")] == ["d"]  # the one just written stays
+    np.testing.assert_allclose(fresh, _interpreted(_oscillator(25.0)), rtol=1e-7, atol=1e-9)
+    assert compiled_cache.cache_usage().entries == 1
+
+
+@pytest.mark.parametrize("value", ["lots", "-5", "nan", "inf", "2GB"])
+def test_a_bad_size_limit_is_one_warning_line_and_the_default(value, cache, caplog, monkeypatch):
+    monkeypatch.setenv(compiled_cache.LIMIT_ENV, value)
+    with caplog.at_level(logging.WARNING, logger=LOGGER):
+        limit = compiled_cache.cache_limit()
+    assert limit == 2 * 2**30
+    (record,) = caplog.records
+    assert value in record.getMessage() and "\n" not in record.getMessage()
+    result, _ = _build(caplog, _oscillator())  # and the cache still works
+    np.testing.assert_allclose(result, _interpreted(_oscillator()), rtol=1e-7, atol=1e-9)
+
+
+def test_the_size_limit_in_mib(monkeypatch):
+    monkeypatch.delenv(compiled_cache.LIMIT_ENV, raising=False)
+    assert compiled_cache.cache_limit() == 2048 * 1024 * 1024
+    monkeypatch.setenv(compiled_cache.LIMIT_ENV, " 1.5 ")
+    assert compiled_cache.cache_limit() == 1536 * 1024
+
+
+_EVICTING_CHILD = textwrap.dedent(
+    """
+    import sys
+    import casadi as ca, numpy as np
+    from planetias.model.compiled_cache import compiled_integrator
+    for round in range(3):
+        for k in (int(sys.argv[1]), int(sys.argv[1]) + 1):
+            x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
+            ode = ca.vertcat(x[1], -float(k) * x[0] - p * x[1] + ca.cos(t))
+            dae = {"t": t, "x": x, "p": p, "ode": ode}
+            f = compiled_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT)
+            print(k, float(f(x0=[1.0, 0.0], p=0.3)["xf"].full()[0, -1]))
+    """
+)
+
+
+def test_processes_evicting_each_others_entries_only_miss(tmp_path):
+    root = tmp_path / "cache"
+    env = {**os.environ, CACHE_ENV: str(root), compiled_cache.LIMIT_ENV: "0"}
+    code = f"JIT = {JIT!r}\n" + _EVICTING_CHILD
+    children = [
+        subprocess.Popen(
+            [sys.executable, "-c", code, str(first)], env=env, stdout=subprocess.PIPE, text=True
+        )
+        for first in (4, 5, 6)
+    ]
+    outputs = [c.communicate(timeout=300)[0].split() for c in children]
+    assert [c.returncode for c in children] == [0, 0, 0]
+    for out in outputs:
+        for k, value in zip(out[::2], out[1::2], strict=True):
+            expected = _interpreted(_oscillator(float(k)))[0, -1]
+            assert float(value) == pytest.approx(expected, rel=1e-7, abs=1e-9)
+    assert len(list((root / "compiled").glob("*.casadi"))) <= 3  # one per last writer
