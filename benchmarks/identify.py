@@ -24,22 +24,38 @@ interpolant of the simulated record (9.2e-6 rad/s rms from crossings on a finer 
 interpolated linearly at one sample a line until December 2026 and was 5.8e-3 off);
 ``--record-check`` identifies such recordings too.
 
+Task graph. Each (condition, seed) run, recording and identification, is one task of
+:func:`planetias.scenarios.batch_engine.run_tasks` (:func:`twin_task`). ``--workers 1`` (the
+default) runs them one after another in this process, the identification's finite differences
+on its two threads; ``--workers N`` runs them on a Dask ``LocalCluster`` of N worker processes
+(``pip install -e '.[fleet]'``), each identification on ``cores // N`` threads. Each process
+builds its identifier once and keeps it for all its tasks. The recordings depend only on the
+condition and the seed, so the per-run lines and the last line are the same whatever N, but
+for the times (``build_s`` is then the slowest worker's build); a line before the last gives
+the workers and the wall time of all the runs.
+
 Run: ``python benchmarks/identify.py [--seeds 5] [--record-check] [--conditions A,B]
-[--first-seed K]`` (about 7 minutes on two
-cores for 4 x 5 recordings). The last line holds key=value pairs.
+[--first-seed K] [--workers N]`` (about 7 minutes on two cores for 4 x 5 recordings). The
+last line holds key=value pairs.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
+import os
 import statistics
 import sys
+import tempfile
 import time
+from pathlib import Path
 
-from planetias.estimation import Identifier, MeasuredIAS, ideal_pulse_times
+from planetias.batch_task import task_threads
+from planetias.estimation import IdentificationSettings, Identifier, MeasuredIAS, ideal_pulse_times
 from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
 from planetias.model.encoder_edges import ideal_edge_times
+from planetias.scenarios.batch_engine import Task, run_tasks, text_hash
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recording_io import simulated_recording
 
@@ -52,6 +68,8 @@ CONDITIONS = {
 NOISE = ["encoder.ias_noise_rad_per_s=0.002", "encoder.timing_jitter_ns=10"]
 REVOLUTIONS = 10
 PPR = 2500
+RECORD_CHECK_SEED = 1001
+_IDENTIFIERS: dict = {}  # this process's identifiers: threads -> (Identifier, build [s])
 
 
 def wrap(error: float, period: float) -> float:
@@ -88,7 +106,7 @@ def check(result, truth: dict) -> dict:
     est = result.estimates
     depth_true = math.hypot(truth["eccentricity_a"], truth["eccentricity_b"])
     phase_true = math.degrees(math.atan2(truth["eccentricity_b"], truth["eccentricity_a"]))
-    row = {"verdict": result.verdict, "seconds": result.seconds, "iterations": result.iterations}
+    row = {"verdict": result.verdict, "fit_s": result.seconds, "iterations": result.iterations}
     covered = []
     for key, true in (
         ("tooth_stiffness_loss", truth["stiffness_loss"]),
@@ -110,6 +128,92 @@ def check(result, truth: dict) -> dict:
         covered.append((key, e.ci95[0] <= truth[key] <= e.ci95[1]))
     row["covered"] = covered
     return row
+
+
+def twin_task(name: str, seed: int, exact: bool, threads: int) -> dict:
+    """One run (a task): the recording of ``paper/NAME`` with ``seed``, identified and checked.
+
+    The process's identifier of the healthy set is built by its first task (``build_s``, None
+    in the later ones) and kept. ``exact=False`` makes the recording as ``planetias record``
+    does and adds the fit's residual and the recording's noise [rad/s].
+    """
+    built = threads not in _IDENTIFIERS
+    if built:
+        base = load_scenario("paper/healthy")
+        start = time.perf_counter()
+        settings = IdentificationSettings(threads=threads)
+        identifier = Identifier(base.parameters, base.simulation, PPR, settings)
+        _IDENTIFIERS[threads] = (identifier, time.perf_counter() - start)
+    identifier, build_s = _IDENTIFIERS[threads]
+    data, truth = recording(identifier, name, seed, exact)
+    result = identifier.identify(data)
+    row = {**check(result, truth), "build_s": build_s if built else None}
+    if not exact:
+        row.update(residual_rms=result.residual_rms, noise_rms=result.quality.noise_rms)
+    return row
+
+
+def run_all(runs: list, workers: int) -> tuple[list, float]:
+    """Every ``(name, seed, exact)`` run as one task: the rows in order, the wall time [s].
+
+    The task is :func:`twin_task` of this file imported as the module ``identify`` (its
+    folder is on ``sys.path``, in the workers through ``PYTHONPATH``): Dask pickles it by
+    reference, so that a worker imports the file once and keeps its identifier (a function of
+    ``__main__`` would be sent by value, with a fresh identifier cache each time).
+    """
+    here = Path(__file__).resolve()
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        [str(here.parent), *filter(None, [os.environ.get("PYTHONPATH")])]
+    )
+    sys.path.insert(0, str(here.parent))
+    task = importlib.import_module(here.stem).twin_task
+    threads = IdentificationSettings().threads if workers == 1 else task_threads(workers)
+    tasks = [
+        Task(
+            f"{name}-{seed}{'' if exact else '-record'}",
+            text_hash(name, seed, exact, REVOLUTIONS, NOISE, PPR),
+            task,
+            (name, seed, exact, threads),
+        )
+        for name, seed, exact in runs
+    ]
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="identify-benchmark-") as folder:
+        docs = run_tasks(
+            tasks,
+            folder,
+            workers=0 if workers == 1 else workers,
+            parquet=False,
+            label="identify",
+            table=(_table_row, {"name": "string", "status": "string", "verdict": "string"}),
+        )
+    return [_row(doc) for doc in docs], time.perf_counter() - start
+
+
+def _table_row(doc: dict) -> dict:
+    return {k: doc.get(k) for k in ("name", "status", "verdict")}
+
+
+def _row(doc: dict) -> dict:
+    """A result document back to a row: non-finite floats from their strings, else as is."""
+    row = {k: float(v) if v in ("nan", "inf", "-inf") else v for k, v in doc.items()}
+    return {**row, "covered": [tuple(c) for c in row.get("covered", [])]}
+
+
+def print_row(name: str, seed: int, row: dict) -> None:
+    if row["status"] != "ok":
+        print(f"{name:24s} seed {seed}: error: {row['error']}", flush=True)
+        return
+    held = sum(ok for _, ok in row["covered"])
+    print(
+        f"{name:24s} seed {seed}: {row['verdict']:15s} "
+        f"loss {row['tooth_stiffness_loss']:+.4f} "
+        f"depth {row['eccentricity_depth']:+.4f} phase "
+        f"{row.get('phase_deg', float('nan')):+.2f} deg "
+        f"({row.get('phase_z', float('nan')):+.2f} sd)  {row['fit_s']:.1f} s "
+        f"{row['iterations']} it  covered {held}/{len(row['covered'])}",
+        flush=True,
+    )
 
 
 def summarise(rows: list, key: str) -> tuple[float, float] | None:
@@ -135,43 +239,43 @@ def main() -> int:
     parser.add_argument(
         "--first-seed", type=int, default=1, help="first seed (recording seed 1000 + it)"
     )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="Dask worker processes (default 1: serial, in this process)",
+    )
     args = parser.parse_args()
     chosen = [c.strip() for c in args.conditions.split(",") if c.strip()]
     unknown = [c for c in chosen if c not in CONDITIONS]
     if unknown or not chosen:
         parser.error(f"--conditions {args.conditions!r}: choose from {', '.join(CONDITIONS)}")
-    base = load_scenario("paper/healthy")
-    start = time.perf_counter()
-    identifier = Identifier(base.parameters, base.simulation, PPR)
-    build_s = time.perf_counter() - start
+    if args.workers < 1:
+        parser.error(f"--workers {args.workers}: at least 1")
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    runs = [(name, 1000 + seed, True) for seed in seeds for name in chosen]
+    if args.record_check:
+        runs += [(name, RECORD_CHECK_SEED, False) for name in chosen]
+    rows, wall_s = run_all(runs, args.workers)
+    build_s = max((r["build_s"] for r in rows if r.get("build_s") is not None), default=math.nan)
     print(f"identifier built in {build_s:.1f} s (model, JIT compilation)", flush=True)
     rows_by = {name: [] for name in chosen}
-    for seed in range(args.first_seed, args.first_seed + args.seeds):
-        for name in chosen:
-            data, truth = recording(identifier, name, 1000 + seed)
-            result = identifier.identify(data)
-            row = check(result, truth)
+    for (name, seed, exact), row in zip(runs, rows, strict=True):
+        if exact:
+            print_row(name, seed - 1000, row)
             rows_by[name].append(row)
-            held = sum(ok for _, ok in row["covered"])
-            print(
-                f"{name:24s} seed {seed}: {row['verdict']:15s} "
-                f"loss {row['tooth_stiffness_loss']:+.4f} "
-                f"depth {row['eccentricity_depth']:+.4f} phase "
-                f"{row.get('phase_deg', float('nan')):+.2f} deg "
-                f"({row.get('phase_z', float('nan')):+.2f} sd)  {row['seconds']:.1f} s "
-                f"{row['iterations']} it  covered {held}/{len(row['covered'])}",
-                flush=True,
-            )
-    all_rows = [r for rows in rows_by.values() for r in rows]
+    failed = sum(r["status"] != "ok" for r in rows)
+    all_rows = [r for rows in rows_by.values() for r in rows if r["status"] == "ok"]
     print()
     print(f"{'condition':24s} verdict  loss bias±sd        depth bias±sd       phase bias±sd [deg]")
-    for name, rows in rows_by.items():
-        right = sum(r["verdict"] == CONDITIONS[name] for r in rows)
+    for name, rows_of in rows_by.items():
+        right = sum(r.get("verdict") == CONDITIONS[name] for r in rows_of)
+        ok = [r for r in rows_of if r["status"] == "ok"]
         parts = []
         for key in ("tooth_stiffness_loss", "eccentricity_depth", "phase_deg"):
-            s = summarise(rows, key)
+            s = summarise(ok, key)
             parts.append("-" if s is None else f"{s[0]:+.2e}±{s[1]:.1e}")
-        print(f"{name:24s} {right}/{len(rows)}     {parts[0]:19s} {parts[1]:19s} {parts[2]}")
+        print(f"{name:24s} {right}/{len(rows_of)}     {parts[0]:19s} {parts[1]:19s} {parts[2]}")
     coverage = {}
     for r in all_rows:
         for key, ok in r["covered"]:
@@ -179,10 +283,15 @@ def main() -> int:
     print()
     for key, oks in coverage.items():
         print(f"95 % interval coverage of {key}: {sum(oks)}/{len(oks)}")
-    seconds = [r["seconds"] for r in all_rows]
-    verdicts = sum(r["verdict"] == CONDITIONS[n] for n, rows in rows_by.items() for r in rows)
+    seconds = [r["fit_s"] for r in all_rows] or [math.nan]
+    verdicts = sum(
+        r.get("verdict") == CONDITIONS[n] for n, rows_of in rows_by.items() for r in rows_of
+    )
     loss_err = [
-        abs(r["tooth_stiffness_loss"]) for n, rows in rows_by.items() for r in rows if "fault" in n
+        abs(r["tooth_stiffness_loss"])
+        for n, rows_of in rows_by.items()
+        for r in rows_of
+        if "fault" in n and r["status"] == "ok"
     ]
     phase_err = [abs(r["phase_deg"]) for r in all_rows if "phase_deg" in r]
     condition_cov = [
@@ -194,27 +303,35 @@ def main() -> int:
     all_cov = [ok for oks in coverage.values() for ok in oks]
     if args.record_check:
         print("\nrecordings made like planetias record (Solution.carrier_pulse_times), seed 1001:")
-        for name in chosen:
-            data, truth = recording(identifier, name, 1001, exact=False)
-            result = identifier.identify(data)
-            row = check(result, truth)
+        for (name, _, exact), row in zip(runs, rows, strict=True):
+            if exact:
+                continue
+            if row["status"] != "ok":
+                print(f"{name:24s} error: {row['error']}", flush=True)
+                continue
             print(
                 f"{name:24s} verdict {row['verdict']:15s} "
                 f"loss error {row['tooth_stiffness_loss']:+.4f}, "
                 f"depth error {row['eccentricity_depth']:+.4f}, "
                 f"load error {row['load_torque']:+.3f} N m, residual rms "
-                f"{result.residual_rms:.4g} rad/s against noise {result.quality.noise_rms:.4g}",
+                f"{row['residual_rms']:.4g} rad/s against noise {row['noise_rms']:.4g}",
                 flush=True,
             )
+    total = sum(map(len, rows_by.values()))
+    print(f"workers={args.workers} tasks={len(runs)} failed={failed} wall_s={wall_s:.1f}")
     print(
-        f"runs={len(all_rows)} verdicts_right={verdicts} build_s={build_s:.2f} "
+        f"runs={total} verdicts_right={verdicts} "
+        f"build_s={build_s:.2f} "
         f"seconds_median={statistics.median(seconds):.1f} seconds_max={max(seconds):.1f} "
         f"loss_abs_error_max={max(loss_err, default=math.nan):.2e} "
         f"phase_abs_error_max_deg={max(phase_err, default=math.nan):.3f} "
-        f"coverage_condition={sum(condition_cov) / len(condition_cov):.3f} "
-        f"coverage_all={sum(all_cov) / len(all_cov):.3f}"
+        f"coverage_condition={_ratio(condition_cov)} coverage_all={_ratio(all_cov)}"
     )
-    return 0 if verdicts == len(all_rows) and max(seconds) < 60 else 1
+    return 0 if verdicts == total and not failed and max(seconds) < 60 else 1
+
+
+def _ratio(flags: list) -> str:
+    return f"{sum(flags) / len(flags):.3f}" if flags else "nan"
 
 
 if __name__ == "__main__":
