@@ -24,7 +24,8 @@ entry or a whole one.
 A large integrator (:data:`BACKGROUND_STATES`, the 156-state variational integrator) is
 interpreted in the process that first needs it, while a detached process compiles its entry
 (one at a time: a ``.building`` marker created exclusively); the processes after it load it
-compiled.
+compiled, and the first picks it up too once it is written (:class:`CachedIntegrator`:
+a multiple-shooting identification that began interpreted finishes compiled).
 
 The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``, else
 ``~/.cache/planetias``; entries live in its ``compiled/`` subfolder and may be deleted at any
@@ -65,9 +66,11 @@ __all__ = [
     "DEFAULT_LIMIT_MB",
     "LIMIT_ENV",
     "CacheUsage",
+    "CachedIntegrator",
     "cache_folder",
     "cache_limit",
     "cache_usage",
+    "cached_integrator",
     "clear_cache",
     "compiled_integrator",
     "entry_path",
@@ -384,9 +387,45 @@ def _background_main(spec_path: str) -> None:
                 os.unlink(leftover)
 
 
+@dataclass(frozen=True)
+class CachedIntegrator:
+    """An integrator from the cache, and the entry a background build will write for it.
+
+    Attributes
+    ----------
+    function : casadi.Function
+        The integrator to call now.
+    pending : Path or None
+        The entry being compiled in the background while ``function`` is interpreted; None
+        when ``function`` is final.
+    """
+
+    function: object
+    pending: Path | None = None
+
+    def refreshed(self) -> CachedIntegrator:
+        """The compiled integrator once its pending entry exists (a stat a call until then);
+        itself while it does not. An entry that exists but cannot be read ends the wait."""
+        if self.pending is None or not self.pending.exists():
+            return self
+        loaded = _read(self.pending)
+        if loaded is None:
+            return CachedIntegrator(self.function, None)
+        logger.info("picked up %s, compiled in the background", self.pending.name)
+        return CachedIntegrator(loaded, None)
+
+
 def compiled_integrator(
     name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict
 ):
+    """``casadi.integrator(name, plugin, dae, t0, grid, options)``, compiled once per machine
+    (:func:`cached_integrator`'s function)."""
+    return cached_integrator(name, plugin, dae, t0, grid, options).function
+
+
+def cached_integrator(
+    name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict
+) -> CachedIntegrator:
     """``casadi.integrator(name, plugin, dae, t0, grid, options)``, compiled once per machine.
 
     Parameters
@@ -407,8 +446,10 @@ def compiled_integrator(
 
     Returns
     -------
-    casadi.Function
-        The integrator, loaded from the cache when an entry of the same key exists.
+    CachedIntegrator
+        The integrator, loaded from the cache when an entry of the same key exists; for a
+        large one compiled in the background, the interpreted integrator and the entry to
+        pick up later.
 
     Raises
     ------
@@ -417,14 +458,14 @@ def compiled_integrator(
         interpret instead.
     """
     if not options.get("jit"):
-        return ca.integrator(name, plugin, dae, t0, grid, options)
+        return CachedIntegrator(ca.integrator(name, plugin, dae, t0, grid, options))
     key = _key(name, plugin, dae, t0, grid, options)
     path = entry_path(name, key)
     start = time.perf_counter()
     function = _read(path)
     if function is not None:
         logger.info("hit %s (%.3f s to load)", path.name, time.perf_counter() - start)
-        return function
+        return CachedIntegrator(function)
     if dae["x"].numel() >= BACKGROUND_STATES:
         started = _compile_in_background(path, name, plugin, dae, t0, grid, options)
         logger.info(
@@ -433,7 +474,7 @@ def compiled_integrator(
             "compiling in the background" if started else "already compiling elsewhere",
         )
         interpreted = {k: v for k, v in options.items() if k not in _JIT_OPTIONS}
-        return ca.integrator(name, plugin, dae, t0, grid, interpreted)
+        return CachedIntegrator(ca.integrator(name, plugin, dae, t0, grid, interpreted), path)
     function = ca.integrator(name, plugin, dae, t0, grid, {**options, "jit_serialize": "embed"})
     compiled = time.perf_counter() - start
     try:
@@ -446,9 +487,9 @@ def compiled_integrator(
             path.parent,
             error,
         )
-        return function
+        return CachedIntegrator(function)
     logger.info("miss %s: compiled in %.2f s and stored", path.name, compiled)
-    return function
+    return CachedIntegrator(function)
 
 
 if __name__ == "__main__":

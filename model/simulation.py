@@ -17,7 +17,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from .compiled_cache import compiled_integrator
+from .compiled_cache import cached_integrator
 from .dynamics import PARAMETER_INDEX, PlanetaryModel
 from .parameters import SimulationSettings
 from .periodic_shooting import orbit_tolerance, shoot_forward
@@ -135,11 +135,14 @@ class Simulator:
             start = time.perf_counter()
             dae = self._dae(variational, shifted)
             opts = _integrator_options(self.settings, jit=jit)
-            self._cache[cache_key] = compiled_integrator(
+            self._cache[cache_key] = cached_integrator(
                 key, self.settings.integrator, dae, 0.0, grid, opts
             )
             self.build_seconds += time.perf_counter() - start
-        return self._cache[cache_key]
+        entry = self._cache[cache_key]
+        if entry.pending is not None:  # compiled in the background: taken once it is written
+            entry = self._cache[cache_key] = entry.refreshed()
+        return entry.function
 
     def _call(self, integrator, x0, p, start_angle: float | None = None):
         if start_angle is not None:

@@ -163,6 +163,42 @@ def test_a_large_integrator_is_interpreted_now_and_compiled_in_the_background(
     assert sorted(p.suffix for p in cache.iterdir()) == [".casadi"]  # spec and marker gone
 
 
+def test_the_process_that_interpreted_picks_up_the_background_build(cache, caplog, monkeypatch):
+    import time
+
+    monkeypatch.setattr(compiled_cache, "BACKGROUND_STATES", 2)
+    entry = compiled_cache.cached_integrator("osc", "cvodes", _oscillator(), 0.0, GRID, JIT)
+    assert entry.pending is not None and entry.pending.parent == cache
+    deadline = time.monotonic() + 60
+    while not entry.pending.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    with caplog.at_level(logging.INFO, logger=LOGGER):
+        taken = entry.refreshed()
+    assert taken.pending is None and taken.function is not entry.function
+    assert any("picked up" in r.getMessage() for r in caplog.records)
+    np.testing.assert_allclose(
+        taken.function(x0=[1.0, 0.0], p=0.3)["xf"].full(),
+        _interpreted(_oscillator()),
+        rtol=1e-7,
+        atol=1e-9,
+    )
+    while list(cache.glob("*.building")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+
+
+def test_a_background_entry_that_cannot_be_read_ends_the_wait(cache, caplog, monkeypatch):
+    monkeypatch.setattr(compiled_cache, "BACKGROUND_STATES", 2)
+    monkeypatch.setattr(compiled_cache, "_compile_in_background", lambda *a: True)
+    entry = compiled_cache.cached_integrator("osc", "cvodes", _oscillator(), 0.0, GRID, JIT)
+    assert entry.refreshed() is entry  # no entry written: still waiting
+    entry.pending.parent.mkdir(parents=True, exist_ok=True)
+    entry.pending.write_bytes(b"not an entry\n")
+    with caplog.at_level(logging.WARNING, logger=LOGGER):
+        given_up = entry.refreshed()
+    assert given_up.pending is None and given_up.function is entry.function
+    assert any("corrupt" in r.getMessage() for r in caplog.records)
+
+
 def test_the_suite_caches_in_its_own_shared_folder_and_children_inherit_it(
     tmp_path_factory,
 ):
