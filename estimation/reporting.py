@@ -173,7 +173,7 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
     return Estimate("fault_tooth", tooth, None, None, "tooth", True, note)
 
 
-def _size_note(ident, verdict) -> str:
+def _size_note(ident) -> str:
     mech = ident.mechanism
     if mech.name == "modulation":
         return (
@@ -266,7 +266,7 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
             interval(size, size_std, 0.0, mech.bound),
             mech.unit,
             math.isfinite(size_std),
-            _size_note(ident, verdict),
+            _size_note(ident),
         )
         std_deg = math.degrees(phase_std) if math.isfinite(phase_std) else math.inf
         note = phase_note
