@@ -92,6 +92,11 @@ class LineIntegrators:
             f"ident_variational_{int(lines)}", True, self.grid(lines), jit=self.jit, shifted=True
         )
 
+    def take_background_builds(self) -> None:
+        """Between fits: use what compiled in the background meanwhile
+        (:meth:`~planetias.model.simulation.Simulator.take_background_builds`)."""
+        self.simulator.take_background_builds()
+
     def _map(self, lines: int, count: int):
         key = (int(lines), int(count))
         if key not in self._mapped:

@@ -461,6 +461,7 @@ def refine_fits(identifier, data: MeasuredIAS, fits: dict, scale: float, progres
     angle = 2.0 * math.pi * np.asarray(data.end_line, dtype=float) / data.ppr
     for name, fit in fits.items():
         began = time.perf_counter()
+        identifier.integrators.take_background_builds()  # between fits, never within one
         problem = EstimationProblem(identifier.model, identifier.ppr, fit.unknowns, fit.values)
         res = ShootingResiduals(
             problem,

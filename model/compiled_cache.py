@@ -24,8 +24,9 @@ entry or a whole one.
 A large integrator (:data:`BACKGROUND_STATES`, the 156-state variational integrator) is
 interpreted in the process that first needs it, while a detached process compiles its entry
 (one at a time: a ``.building`` marker created exclusively); the processes after it load it
-compiled, and the first picks it up too once it is written (:class:`CachedIntegrator`:
-a multiple-shooting identification that began interpreted finishes compiled).
+compiled, and the first picks it up too once it is written, between two fits
+(:class:`CachedIntegrator`; a multiple-shooting identification that began interpreted
+finishes compiled).
 
 The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``, else
 ``~/.cache/planetias``; entries live in its ``compiled/`` subfolder and may be deleted at any

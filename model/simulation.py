@@ -139,10 +139,17 @@ class Simulator:
                 key, self.settings.integrator, dae, 0.0, grid, opts
             )
             self.build_seconds += time.perf_counter() - start
-        entry = self._cache[cache_key]
-        if entry.pending is not None:  # compiled in the background: taken once it is written
-            entry = self._cache[cache_key] = entry.refreshed()
-        return entry.function
+        return self._cache[cache_key].function
+
+    def take_background_builds(self) -> None:
+        """Use the integrators compiled in the background since they were built interpreted
+        (:meth:`~.compiled_cache.CachedIntegrator.refreshed`). Call it between fits, never
+        within one: the compiled and interpreted integrators agree only to their tolerances,
+        and a Gauss-Newton fit whose cost changed integrator mid-way stalled ("no step lowers
+        the cost", measured on a multiple-shooting identification)."""
+        for key, entry in self._cache.items():
+            if entry.pending is not None:
+                self._cache[key] = entry.refreshed()
 
     def _call(self, integrator, x0, p, start_angle: float | None = None):
         if start_angle is not None:

@@ -186,6 +186,30 @@ def test_the_process_that_interpreted_picks_up_the_background_build(cache, caplo
         time.sleep(0.1)
 
 
+def test_the_simulator_swaps_in_a_background_build_only_between_fits(cache, monkeypatch):
+    import time
+
+    from builders import table1_parameters
+
+    from planetias.model.dynamics import PlanetaryModel
+    from planetias.model.parameters import SimulationSettings
+    from planetias.model.simulation import Simulator
+
+    monkeypatch.setattr(compiled_cache, "BACKGROUND_STATES", 2)  # the 12 states count
+    simulator = Simulator(PlanetaryModel(table1_parameters()), SimulationSettings(jit=True))
+    grid = np.linspace(0.0, 0.01, 5)
+    interpreted = simulator.integrator("piece", False, grid, shifted=True)
+    deadline = time.monotonic() + 60
+    while not list(cache.glob("piece-*.casadi")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert list(cache.glob("piece-*.casadi"))
+    assert simulator.integrator("piece", False, grid, shifted=True) is interpreted
+    simulator.take_background_builds()
+    assert simulator.integrator("piece", False, grid, shifted=True) is not interpreted
+    while list(cache.glob("*.building")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+
+
 def test_a_background_entry_that_cannot_be_read_ends_the_wait(cache, caplog, monkeypatch):
     monkeypatch.setattr(compiled_cache, "BACKGROUND_STATES", 2)
     monkeypatch.setattr(compiled_cache, "_compile_in_background", lambda *a: True)
