@@ -46,6 +46,11 @@ class EccentricityMechanism:
     Attributes
     ----------
     name : {'modulation', 'transmission_error'}
+    noun : str
+        What the size is called in words (``depth``, ``offset``).
+    first_order : bool
+        Whether the carrier IAS sees the size at first order: then its signature is linear
+        (seeded by one least-squares step) and its interval bounds it even near zero.
     unknowns : tuple of str
         The pair ``(a, b)`` estimated.
     unit : str
@@ -62,6 +67,8 @@ class EccentricityMechanism:
     """
 
     name: str
+    noun: str
+    first_order: bool
     unknowns: tuple
     unit: str
     estimate: str
@@ -81,7 +88,8 @@ class EccentricityMechanism:
 
     def label(self, size: float, phase: float) -> str:
         """A start's label: ``depth 0.50, phase 30 deg`` or ``offset 12.3 um, phase 30 deg``."""
-        what = f"depth {size:.2f}" if self.unit == "-" else f"offset {size:.3g} {self.unit}"
+        amount = f"{size:.2f}" if self.unit == "-" else f"{size:.3g} {self.unit}"
+        what = f"{self.noun} {amount}"
         return f"{what}, phase {math.degrees(phase):.0f} deg"
 
     def zero(self) -> dict:
@@ -91,6 +99,8 @@ class EccentricityMechanism:
 
 MODULATION = EccentricityMechanism(
     "modulation",
+    "depth",
+    False,
     MODULATION_UNKNOWNS,
     "-",
     "eccentricity_depth",
@@ -100,6 +110,8 @@ MODULATION = EccentricityMechanism(
 )
 TRANSMISSION_ERROR = EccentricityMechanism(
     "transmission_error",
+    "offset",
+    True,
     OFFSET_UNKNOWNS,
     "um",
     "eccentricity_offset_um",

@@ -70,6 +70,14 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 
+def _with_jacobian(res, outcome):
+    """The outcome with its Jacobian at the optimum (computed when the solver kept none)."""
+    if outcome.jacobian is not None:
+        return outcome
+    res.residuals(outcome.z)
+    return dataclasses.replace(outcome, jacobian=res.jacobian(outcome.z))
+
+
 class Identifier:
     """The identification machinery of one gear set and operating point, built once.
 
@@ -229,9 +237,7 @@ class Identifier:
         )
         healthy = fit_h.values
         warm = res_h.warm_start
-        if out_h.jacobian is None:
-            res_h.residuals(out_h.z)
-            out_h = dataclasses.replace(out_h, jacobian=res_h.jacobian(out_h.z))
+        out_h = _with_jacobian(res_h, out_h)
 
         # localized fault: the teeth whose fault would explain at least a quarter of what
         # the best one does
@@ -271,7 +277,7 @@ class Identifier:
         # eccentricity
         mech = self.mechanism
         ab = mech.unknowns
-        seeding = eccentricity_seeds if mech.name == "modulation" else offset_seeds
+        seeding = offset_seeds if mech.first_order else eccentricity_seeds
         seeds = seeding(res_h, out_h.z, out_h.jacobian, s.eccentricity_starts)
         notes["depth_square_signature"] = seeds.square_signature
         notes["offset_signatures"] = seeds.linear_signatures
@@ -293,9 +299,7 @@ class Identifier:
         # eccentricity turned by 0, 360/N, 720/N degrees
         tooth, base = fit_f.fault_tooth, fit_f.values
         if fit_e.converged:
-            if out_e.jacobian is None:
-                res_e.residuals(out_e.z)
-                out_e = dataclasses.replace(out_e, jacobian=res_e.jacobian(out_e.z))
+            out_e = _with_jacobian(res_e, out_e)
             beside = fault_scores(res_e, out_e.z, out_e.jacobian, teeth)
             notes["tooth_scores_beside_eccentricity"] = {
                 sc.tooth: sc.chi2_decrease for sc in beside

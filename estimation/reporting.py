@@ -175,7 +175,7 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
 
 def _size_note(ident) -> str:
     mech = ident.mechanism
-    if mech.name == "modulation":
+    if not mech.first_order:
         return (
             "modulation depth of the sun-planet stiffness (Eq. 14); the carrier IAS sees it "
             "at second order (phase-independent) and its phase at third"
@@ -192,15 +192,11 @@ def _size_note(ident) -> str:
     return note
 
 
-def _what(mech) -> str:
-    return "depth" if mech.name == "modulation" else "offset"
-
-
 def _phase_absolute(ident) -> bool:
     """Whether the eccentricity's phase is told apart over the whole turn: the offset's
     signature on an asymmetric carrier comes from the asymmetry itself, which no turn of the
     sun maps onto itself."""
-    return ident.mechanism.name == "transmission_error" and not ident.carrier_symmetric
+    return ident.mechanism.first_order and not ident.carrier_symmetric
 
 
 def _upper_bound(ident, ecc, notes) -> float:
@@ -214,12 +210,12 @@ def _upper_bound(ident, ecc, notes) -> float:
         )
         # the depth's interval is a bound only where it is resolved (its signature vanishes
         # at zero depth); the offset's is linear, so its interval bounds it anywhere
-        if math.isfinite(size_std) and (mech.name != "modulation" or size_std < size):
+        if math.isfinite(size_std) and (mech.first_order or size_std < size):
             upper = size + Z95 * size_std
     if math.isfinite(upper):
         return upper
     jacobian = notes.get("healthy_jacobian")
-    if mech.name == "modulation" and notes.get("depth_square_signature") is not None:
+    if notes.get("depth_square_signature") is not None:
         upper = depth_detection_limit(notes["depth_square_signature"], jacobian)
     elif notes.get("offset_signatures") is not None:
         columns = np.asarray(notes["offset_signatures"]).T
@@ -272,7 +268,7 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
         note = phase_note
         if not resolved:
             note = (
-                f"not identifiable: the {_what(mech)} is consistent with zero, and a zero "
+                f"not identifiable: the {mech.noun} is consistent with zero, and a zero "
                 "eccentricity has no phase; " + note
             )
         ci = (
@@ -284,7 +280,6 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
         return size_e, phase_e, None if absolute else phase_deg
     wider = "eccentricity" if verdict == "healthy" else "both"
     upper = _upper_bound(ident, _fitted(fits, wider), notes)
-    what = _what(mech)
     size_e = Estimate(
         mech.estimate,
         0.0,
@@ -298,14 +293,14 @@ def _eccentricity(ident, verdict, fits, notes) -> tuple[Estimate, Estimate, floa
             "(its interval, or where the depth-squared signature would raise chi-square by "
             "3.84: the Jacobian of the carrier IAS with respect to (a, b) vanishes at zero "
             "depth)"
-            if what == "depth"
+            if not mech.first_order
             else "(its interval, or where the offset's linear signature would raise chi-square "
             "by 3.84 in its weaker direction)"
         )
         + (
             "; this scenario's planets are identical and equally spaced, so the offset cancels "
             "in the carrier torque to first order: an offset up to the bound goes unseen here"
-            if what == "offset" and ident.carrier_symmetric
+            if mech.first_order and ident.carrier_symmetric
             else ""
         ),
     )

@@ -73,7 +73,6 @@ __all__ = [
     "cache_usage",
     "cached_integrator",
     "clear_cache",
-    "compiled_integrator",
     "entry_path",
     "evict",
 ]
@@ -414,14 +413,6 @@ class CachedIntegrator:
             return CachedIntegrator(self.function, None)
         logger.info("picked up %s, compiled in the background", self.pending.name)
         return CachedIntegrator(loaded, None)
-
-
-def compiled_integrator(
-    name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict
-):
-    """``casadi.integrator(name, plugin, dae, t0, grid, options)``, compiled once per machine
-    (:func:`cached_integrator`'s function)."""
-    return cached_integrator(name, plugin, dae, t0, grid, options).function
 
 
 def cached_integrator(

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from planetias.model import compiled_cache
-from planetias.model.compiled_cache import CACHE_ENV, compiled_integrator
+from planetias.model.compiled_cache import CACHE_ENV, cached_integrator
 
 LOGGER = "planetias.model.compiled_cache"
 JIT = {
@@ -45,7 +45,7 @@ def cache(tmp_path, monkeypatch):
 def _build(caplog, dae, name="osc"):
     caplog.clear()
     with caplog.at_level(logging.INFO, logger=LOGGER):
-        f = compiled_integrator(name, "cvodes", dae, 0.0, GRID, JIT)
+        f = cached_integrator(name, "cvodes", dae, 0.0, GRID, JIT).function
     messages = [r.getMessage() for r in caplog.records if r.name == LOGGER]
     return f(x0=[1.0, 0.0], p=0.3)["xf"].full(), messages
 
@@ -93,10 +93,10 @@ _CHILD = textwrap.dedent(
     import logging, sys
     import casadi as ca, numpy as np
     logging.basicConfig(level=logging.INFO, stream=sys.stdout, format="%(message)s")
-    from planetias.model.compiled_cache import compiled_integrator
+    from planetias.model.compiled_cache import cached_integrator
     x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
     dae = {"t": t, "x": x, "p": p, "ode": ca.vertcat(x[1], -4.0 * x[0] - p * x[1] + ca.cos(t))}
-    f = compiled_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT)
+    f = cached_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT).function
     print(repr(f(x0=[1.0, 0.0], p=0.3)["xf"].full()[0, -1]))
     """
 )
@@ -290,13 +290,13 @@ _EVICTING_CHILD = textwrap.dedent(
     """
     import sys
     import casadi as ca, numpy as np
-    from planetias.model.compiled_cache import compiled_integrator
+    from planetias.model.compiled_cache import cached_integrator
     for round in range(3):
         for k in (int(sys.argv[1]), int(sys.argv[1]) + 1):
             x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
             ode = ca.vertcat(x[1], -float(k) * x[0] - p * x[1] + ca.cos(t))
             dae = {"t": t, "x": x, "p": p, "ode": ode}
-            f = compiled_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT)
+            f = cached_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT).function
             print(k, float(f(x0=[1.0, 0.0], p=0.3)["xf"].full()[0, -1]))
     """
 )
