@@ -34,7 +34,7 @@ from planetias.model.dynamics import PlanetaryModel
 from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
 from planetias.model.structure import structural_value
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.recording_io import simulated_recording
+from planetias.scenarios.recordings.recording_io import simulated_recording
 
 GEARBOXES = {
     "A": ("paper", [

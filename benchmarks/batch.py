@@ -41,8 +41,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from planetias.batch_task import recording_tasks
-from planetias.scenarios.batch_engine import run_tasks
-from planetias.scenarios.batch_manifest import items_from_recordings
+from planetias.scenarios.batch.engine import run_tasks
+from planetias.scenarios.batch.manifest import items_from_recordings
 
 SCENARIOS = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")
 PLANETIAS = [sys.executable, "-m", "planetias.cli"]

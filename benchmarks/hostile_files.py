@@ -29,8 +29,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from planetias.scenarios.recording_io import Recording, write_recording
-from planetias.scenarios.write_formats import recording_bytes
+from planetias.scenarios.recordings.recording_io import Recording, write_recording
+from planetias.scenarios.recordings.write_formats import recording_bytes
 
 PPR = 2500
 LIMIT_S = 2.0

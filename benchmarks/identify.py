@@ -16,7 +16,7 @@ depth and the phase (modulo 360/N); how often the 95 % intervals hold the truth,
 quantity; the wall and CPU time per identification (the identifier is built once per process
 and timed apart: ``build_s``, its model floor included).
 
-Task graph: each run is one task of :func:`planetias.scenarios.batch_engine.run_tasks`
+Task graph: each run is one task of :func:`planetias.scenarios.batch.engine.run_tasks`
 (:func:`run_task`); ``--workers N`` runs them on a Dask ``LocalCluster`` of N processes
 (``pip install -e '.[fleet]'``), each building its identifiers once.
 
@@ -41,9 +41,9 @@ import numpy as np
 from planetias.estimation import Identifier, MeasuredIAS
 from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
 from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
-from planetias.scenarios.batch_engine import Task, run_tasks, text_hash
+from planetias.scenarios.batch.engine import Task, run_tasks, text_hash
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.recording_io import simulated_recording
+from planetias.scenarios.recordings.recording_io import simulated_recording
 
 CONDITIONS = {
     "healthy": "healthy",

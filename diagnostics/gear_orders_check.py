@@ -10,8 +10,8 @@ off it. The comb includes its aliases about the encoder's sampling order (a carr
 holds mesh harmonics above the Nyquist order: on Table 1's set the strongest line, 1156, is
 one). Lines at whole carrier orders that stand no higher than ``line_snr`` times the median
 of all whole orders are left out: an encoder's line-spacing error and a carrier runout
-repeat every carrier turn and spread over every whole order, whatever the gear set
-(issue 15); a whole-order line far above that, like the mesh harmonics of another ring, still
+repeat every carrier turn and spread over every whole order, whatever the gear set;
+a whole-order line far above that, like the mesh harmonics of another ring, still
 counts.
 
 A localized fault of a planet or ring tooth adds its own comb (``fault_orders``: harmonics of

@@ -16,7 +16,7 @@ averaged over the revolutions; what the average keeps is the fixed pattern, what
 white. The gear's
 own response at integer orders repeats every revolution too and is indistinguishable from a
 line pattern in one recording: give its orders as ``protect_orders`` to leave them out of the
-pattern (the calibration of issue 15 separates the two physically).
+pattern (the encoder calibration, ``planetias encoder-calibrate``, separates the two physically).
 """
 
 from __future__ import annotations

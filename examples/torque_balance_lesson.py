@@ -12,7 +12,7 @@ from planetias.model.dynamics import PlanetaryModel
 from planetias.model.modes import modal_analysis
 from planetias.model.simulation import Simulator
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.torque_balance_comparison import static_torque_balance
+from planetias.scenarios.reports.torque_balance_comparison import static_torque_balance
 
 
 def main(out_dir: Path) -> None:

@@ -1,4 +1,4 @@
-"""The load as a torque: a brake disc on the carrier shaft's far end (issue 12).
+"""The load as a torque: a brake disc on the carrier shaft's far end.
 
 By default the carrier shaft ties the carrier to the load's shaft end turning at the nominal
 output speed (:mod:`planetias.model.torque_balance`): both shaft ends are prescribed speeds,

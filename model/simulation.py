@@ -17,7 +17,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from .compiled_cache import cached_integrator
+from ..infrastructure.compiled_cache import cached_integrator
 from .dynamics import PARAMETER_INDEX, PlanetaryModel
 from .parameters import SimulationSettings
 from .periodic_shooting import orbit_tolerance, shoot_forward

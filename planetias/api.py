@@ -98,7 +98,7 @@ def simulate(scenario, *, floquet: bool = True, quiet: bool = True) -> Simulatio
     SimulationError
         The integration failed; ``UnstableOrbitError`` for an unstable orbit.
     """
-    from planetias.scenarios.simulation_report import simulate_scenario
+    from planetias.scenarios.reports.simulation_report import simulate_scenario
 
     scenario = load_scenario(scenario)
     run = simulate_scenario(scenario, quiet=quiet, floquet=floquet)
@@ -135,7 +135,7 @@ def record(
     quiet : bool
         No progress on stderr.
     """
-    from planetias.scenarios.recorder import record_scenario
+    from planetias.scenarios.recordings.recorder import record_scenario
 
     recorded = record_scenario(
         load_scenario(scenario),
@@ -161,7 +161,7 @@ def compare(scenario, variants: Sequence[str] | None = None, *, quiet: bool = Tr
     quiet : bool
         No progress on stderr.
     """
-    from planetias.scenarios.torque_balance_comparison import compare_variants
+    from planetias.scenarios.reports.torque_balance_comparison import compare_variants
 
     chosen = list(VARIANTS if variants is None else variants)
     unknown = [v for v in chosen if v not in VARIANTS]

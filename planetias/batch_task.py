@@ -4,17 +4,17 @@
 API as the two commands do: :func:`planetias.read_recording`, :func:`planetias.diagnose` (the
 pulse-train check, the paper's chain and its verdict), then the identification's two steps
 (:func:`planetias.api.prepare_identification`, :func:`planetias.api.fit_prepared`). Whatever
-goes wrong raises, with its one-line message; :mod:`planetias.scenarios.batch_engine` turns
+goes wrong raises, with its one-line message; :mod:`planetias.scenarios.batch.engine` turns
 that into an error row.
 
 A worker keeps the identifiers it built (one per scenario, overrides and PPR), so the model of
 a gear set is built once per worker, and its compiled integrator is loaded from the compiled
-cache (:mod:`planetias.model.compiled_cache`) instead of compiled.
+cache (:mod:`planetias.infrastructure.compiled_cache`) instead of compiled.
 """
 
 from __future__ import annotations
 
-from planetias.scenarios.batch_manifest import BatchItem
+from planetias.scenarios.batch.manifest import BatchItem
 
 __all__ = ["TASK_VERSION", "recording_task", "recording_tasks"]
 
@@ -88,14 +88,15 @@ TASK_VERSION = 2
 
 
 def _scenario_hash(spec: str) -> str:
-    from planetias.scenarios.batch_engine import file_hash
+    from planetias.scenarios.batch.engine import file_hash
     from planetias.scenarios.loader import resolve_scenario
 
     return file_hash(resolve_scenario(spec)[0])
 
 
 def recording_tasks(items, diagnose_only: bool) -> list:
-    """One :class:`~.batch_engine.Task` per batch item (hashes of the file and scenario).
+    """One :class:`~planetias.scenarios.batch.engine.Task` per batch item (hashes of the file and
+    scenario).
 
     Raises
     ------
@@ -104,7 +105,7 @@ def recording_tasks(items, diagnose_only: bool) -> list:
     """
     from pathlib import Path
 
-    from planetias.scenarios.batch_engine import Task, file_hash, text_hash
+    from planetias.scenarios.batch.engine import Task, file_hash, text_hash
 
     scenario_hashes = {spec: _scenario_hash(spec) for spec in {i.scenario for i in items}}
     tasks = []

@@ -158,7 +158,7 @@ def _logging(verbosity: int):
 
 def _handle(args: argparse.Namespace) -> int:
     """Run the handler; every error becomes one line and an exit code."""
-    from planetias.scenarios.atomic import protected_inputs
+    from planetias.infrastructure.atomic import protected_inputs
 
     try:
         with _logging(getattr(args, "verbose", 0)), protected_inputs():

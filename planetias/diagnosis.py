@@ -53,13 +53,13 @@ def diagnose(
         No progress on stderr.
     """
     from planetias.diagnostics import diagnose_carrier_ias
-    from planetias.scenarios.progress import step
-    from planetias.scenarios.pulse_pipeline import (
+    from planetias.infrastructure.progress import step
+    from planetias.scenarios.pulses.pulse_pipeline import (
         gear_protected_orders,
         minimum_pulses,
         process_pulses,
     )
-    from planetias.scenarios.recording_checks import check_metadata, check_orders
+    from planetias.scenarios.recordings.recording_checks import check_metadata, check_orders
 
     scenario = load_scenario(scenario)
     orders = characteristic_orders(scenario)

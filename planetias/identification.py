@@ -23,7 +23,7 @@ from .results import Identification
 if TYPE_CHECKING:  # the rooms' classes, for the annotations only
     from planetias.estimation import MeasuredIAS
     from planetias.scenarios.loader import Scenario
-    from planetias.scenarios.pulse_pipeline import ProcessedPulses
+    from planetias.scenarios.pulses.pulse_pipeline import ProcessedPulses
 
 __all__ = [
     "PreparedIdentification",
@@ -86,8 +86,12 @@ def prepare_identification(
         ``remove_line_error`` with ``encoder``.
     """
     from planetias.estimation import MeasuredIAS
-    from planetias.scenarios.pulse_pipeline import gear_protected_orders, noise_of, process_pulses
-    from planetias.scenarios.recording_checks import check_metadata
+    from planetias.scenarios.pulses.pulse_pipeline import (
+        gear_protected_orders,
+        noise_of,
+        process_pulses,
+    )
+    from planetias.scenarios.recordings.recording_checks import check_metadata
 
     scenario = load_scenario(scenario)
     data = room_recording(recording, channel, ppr, clock_hz)
@@ -276,7 +280,7 @@ def tuned_uncertainty(scenario):
     if scenario.baseline_file is None:
         return None
     from planetias.estimation.baseline_fold import TunedUncertainty
-    from planetias.scenarios.baseline_report import read_baseline_report
+    from planetias.scenarios.reports.baseline_report import read_baseline_report
 
     report = read_baseline_report(scenario.baseline_file)
     return TunedUncertainty(

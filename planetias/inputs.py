@@ -106,8 +106,8 @@ def read_recording(
     """
     from pathlib import Path
 
-    from planetias.scenarios.input_files import parse_json, read_input_text, shown_path
-    from planetias.scenarios.recording_io import read_recording as read
+    from planetias.scenarios.recordings.input_files import parse_json, read_input_text, shown_path
+    from planetias.scenarios.recordings.recording_io import read_recording as read
 
     data = read(path, ppr=ppr, channel=channel, clock_hz=clock_hz)
     truth_path = Path(os.fsdecode(path))

@@ -33,11 +33,11 @@ if TYPE_CHECKING:  # the rooms' classes, for the annotations only (no import at 
     from planetias.model.orders import CharacteristicOrders
     from planetias.model.solution import Solution
     from planetias.scenarios.loader import Scenario
-    from planetias.scenarios.pulse_pipeline import ProcessedPulses
-    from planetias.scenarios.recorder import RecordedScenario
-    from planetias.scenarios.recording import PulseRecording
-    from planetias.scenarios.simulation_report import SimulationRun
-    from planetias.scenarios.torque_balance_comparison import VariantResult
+    from planetias.scenarios.pulses.pulse_pipeline import ProcessedPulses
+    from planetias.scenarios.recordings.recorder import RecordedScenario
+    from planetias.scenarios.recordings.recording import PulseRecording
+    from planetias.scenarios.reports.simulation_report import SimulationRun
+    from planetias.scenarios.reports.torque_balance_comparison import VariantResult
 
 __all__ = [
     "Comparison",
@@ -51,8 +51,8 @@ __all__ = [
 
 def _axes_figure(ax) -> tuple[Figure, Any]:
     """The figure and the axes of a one-panel plot: a new figure, ``ax``'s, or a new panel
-    on a given Figure (:func:`planetias.scenarios.figure_io.panels`)."""
-    from planetias.scenarios.figure_io import panels
+    on a given Figure (:func:`planetias.scenarios.reports.figure_io.panels`)."""
+    from planetias.scenarios.reports.figure_io import panels
 
     figure, (axes,) = panels(ax, 1, 9.0, 3.4)
     return figure, axes
@@ -95,14 +95,14 @@ class Simulation:
 
     def to_dict(self) -> dict:
         """``summary.json`` of ``planetias run``: speeds, static balance, kurtosis, SER."""
-        from planetias.scenarios.simulation_report import summary
+        from planetias.scenarios.reports.simulation_report import summary
 
         return thawed(summary(self.run))
 
     def plot(self, ax=None, revolutions: float = 5.0) -> Figure:
         """The carrier IAS fluctuation over ``revolutions`` carrier turns (like Fig. 9);
         ``ax``: None, a Figure or an Axes."""
-        from planetias.scenarios.simulation_report import carrier_ias_figure
+        from planetias.scenarios.reports.simulation_report import carrier_ias_figure
 
         figure, axes = _axes_figure(ax)
         carrier_ias_figure(self.run, revolutions, ax=axes)
@@ -117,7 +117,7 @@ class Recording:
     ----------
     data : PulseRecording
         Edge times, counter ticks, PPR and metadata as read or simulated
-        (:class:`planetias.scenarios.recording.PulseRecording`).
+        (:class:`planetias.scenarios.recordings.recording.PulseRecording`).
     truth : Mapping or None
         What was simulated (``FILE.truth.json``), for a simulated recording (read-only).
     recorded : RecordedScenario or None
@@ -157,9 +157,9 @@ class Recording:
         """
         import json
 
-        from planetias.scenarios.atomic import atomic_write_files
-        from planetias.scenarios.recording_io import format_of, recording_bytes
-        from planetias.scenarios.write_formats import FORMAT_NAMES
+        from planetias.infrastructure.atomic import atomic_write_files
+        from planetias.scenarios.recordings.recording_io import format_of, recording_bytes
+        from planetias.scenarios.recordings.write_formats import FORMAT_NAMES
 
         path = Path(path)
         fmt = FORMAT_NAMES.get(fmt, fmt) if fmt else format_of(path)
@@ -307,7 +307,7 @@ class Identification:
     def plot(self, ax=None) -> Figure:
         """The selected model against the measured period average, and the residual below
         (``fit.png``): two panels, on a new figure, a given Figure or two given axes."""
-        from planetias.scenarios.identify_figures import fit_figure
+        from planetias.scenarios.reports.identify_figures import fit_figure
 
         title = f"{self.document.get('recording', '')}: identified {self.verdict}"
         return fit_figure(self.result, title=title, ax=ax)

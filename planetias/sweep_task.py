@@ -5,7 +5,7 @@ does (:func:`planetias.record`: the encoder's artefacts seeded) and runs the pul
 the paper's chain and its verdict on it (:func:`planetias.diagnose`). The table
 (:data:`SWEEP_COLUMNS`) holds the point's values, the simulated condition, the verdict,
 kurtosis, SER and the TSA indicators. The tasks run on
-:mod:`planetias.scenarios.batch_engine`, resumable like a batch.
+:mod:`planetias.scenarios.batch.engine`, resumable like a batch.
 """
 
 from __future__ import annotations
@@ -88,9 +88,9 @@ def sweep_row(doc: dict) -> dict:
 
 def sweep_tasks(scenario_spec: str, overrides, points, seed: int | None) -> tuple[list, dict]:
     """The tasks of a sweep and the table's columns (the grid's keys, then the fixed ones)."""
-    from planetias.scenarios.batch_engine import Task, file_hash, text_hash
+    from planetias.scenarios.batch.engine import Task, file_hash, text_hash
+    from planetias.scenarios.batch.sweep_grid import point_name
     from planetias.scenarios.loader import resolve_scenario
-    from planetias.scenarios.sweep_grid import point_name
 
     scenario_hash = file_hash(resolve_scenario(scenario_spec)[0])
     keys = [p.partition("=")[0] for p in points[0]] if points else []

@@ -77,7 +77,7 @@ class Baseline:
         list of Path
             The files written.
         """
-        from planetias.scenarios.atomic import atomic_write_files
+        from planetias.infrastructure.atomic import atomic_write_files
 
         path = Path(path)
         if path.suffix not in (".yaml", ".yml"):
@@ -94,7 +94,7 @@ class Baseline:
     def plot(self, ax=None) -> Figure:
         """Each tuned value against the scenario's with its 95 % interval, and how closely
         the tuned model meets each recording: two panels."""
-        from planetias.scenarios.baseline_figures import baseline_figure
+        from planetias.scenarios.reports.baseline_figures import baseline_figure
 
         return baseline_figure(self.result, ax=ax)
 
@@ -200,7 +200,7 @@ def baseline(
         names.append(str(prepared.measured.source))
     fitter = BaselineFitter(scenario.parameters, scenario.simulation, spr, chosen)
     result = fitter.fit(records, progress)
-    from planetias.scenarios.baseline_report import FORMAT, VERSION
+    from planetias.scenarios.reports.baseline_report import FORMAT, VERSION
 
     document = {
         "format": FORMAT,

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 
 from .errors import ScenarioError
-from .input_files import shown_path
+from .recordings.input_files import shown_path
 
 __all__ = ["SCENARIO_DIR", "resolve_scenario", "shipped_scenarios"]
 
@@ -60,7 +60,7 @@ def resolve_scenario(spec: str | os.PathLike[str]) -> tuple[Path, str]:
     if name in shipped:
         return shipped[name], _display_shipped(shipped[name], name)
     if path.exists():
-        from .input_files import check_input_file
+        from .recordings.input_files import check_input_file
 
         try:
             check_input_file(path, "scenario")

@@ -216,7 +216,7 @@ def load_yaml_text(text: str, source: str = "<string>") -> Any:
 
 def load_yaml_file(path: Path, source: str | None = None) -> Any:
     """Read and parse a UTF-8 YAML file; every failure is a one-line ScenarioError."""
-    from .input_files import InputFileError, read_input_bytes
+    from .recordings.input_files import InputFileError, read_input_bytes
 
     source = source or str(path)
     try:

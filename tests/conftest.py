@@ -1,6 +1,7 @@
 """The whole suite's fixtures: a compiled cache of the run's own, shared by its workers.
 
-Every JIT-compiled integrator a test builds goes through :mod:`planetias.model.compiled_cache`,
+Every JIT-compiled integrator a test builds goes through
+:mod:`planetias.infrastructure.compiled_cache`,
 whose folder is ``$PLANETIAS_CACHE_DIR``. The suite points it at a folder under pytest's base
 temporary folder, before the first test of each worker, so that a run never writes the user's
 ``~/.cache`` and compiles each model once: under pytest-xdist every worker's base folder
@@ -15,7 +16,7 @@ import os
 
 import pytest
 
-from planetias.model.compiled_cache import CACHE_ENV
+from planetias.infrastructure.compiled_cache import CACHE_ENV
 
 
 @pytest.fixture(scope="session", autouse=True)

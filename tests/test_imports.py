@@ -28,10 +28,10 @@ def test_no_room_imports_the_public_face():
     code = (
         "import sys, pkgutil, importlib\n"
         "import planetias.model, planetias.diagnostics, planetias.estimation, planetias.scenarios\n"
-        "for room in ('model', 'diagnostics', 'estimation', 'scenarios'):\n"
+        "for room in ('infrastructure', 'model', 'diagnostics', 'estimation', 'scenarios'):\n"
         "    package = importlib.import_module('planetias.' + room)\n"
-        "    for info in pkgutil.iter_modules(package.__path__):\n"
-        "        importlib.import_module(f'planetias.{room}.{info.name}')\n"
+        "    for info in pkgutil.walk_packages(package.__path__, package.__name__ + '.'):\n"
+        "        importlib.import_module(info.name)\n"
         "face = ('planetias.api', 'planetias.results', 'planetias.cli', 'planetias.commands')\n"
         "print(sorted(m for m in sys.modules if m.startswith(face)))\n"
     )
@@ -47,7 +47,7 @@ def test_no_import_cycles_within_or_between_modules():
 
     root = Path(__file__).resolve().parents[1]
     rooms = {"model": "model", "diagnostics": "diagnostics", "estimation": "estimation"}
-    rooms.update(scenarios="scenarios", planetias="planetias")
+    rooms.update(scenarios="scenarios", infrastructure="infrastructure", planetias="planetias")
     graph: dict[str, set[str]] = {}
     for room, folder in rooms.items():
         package = "planetias" if room == "planetias" else f"planetias.{room}"
@@ -85,3 +85,52 @@ def test_no_import_cycles_within_or_between_modules():
     packages = {n for n in graph if (root / n.replace("planetias.", "").replace(".", "/")).is_dir()}
     real = [c for c in cycles if not set(c) & packages]  # a package's __init__ re-exports
     assert not real, "\n".join(" -> ".join(c) for c in real)
+
+
+#: The rooms each room may import (itself always): the direction of docs/architecture.md.
+ALLOWED = {
+    "infrastructure": set(),
+    "model": {"infrastructure"},
+    "diagnostics": {"infrastructure"},
+    "estimation": {"infrastructure", "model", "diagnostics"},
+    "scenarios": {"infrastructure", "model", "diagnostics"},
+}
+
+
+def _imported_rooms(folder):
+    """(module path, room) for every import of a planetias room in the files of ``folder``,
+    relative imports resolved, lazy ones inside functions included."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    for path in (root / folder).rglob("*.py"):
+        parts = path.relative_to(root).with_suffix("").parts
+        package = ["planetias", *parts[:-1]]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = package[: len(package) - node.level + 1]
+                target = [*base, *(node.module.split(".") if node.module else [])]
+            elif isinstance(node, ast.ImportFrom):
+                target = (node.module or "").split(".")
+            elif isinstance(node, ast.Import):
+                for alias in node.names:
+                    if alias.name.startswith("planetias."):
+                        yield path.name, alias.name.split(".")[1]
+                continue
+            else:
+                continue
+            if target[0] == "planetias" and len(target) > 1:
+                yield path.name, target[1]
+
+
+def test_each_room_imports_only_the_rooms_below_it():
+    """model and diagnostics import no other room but the infrastructure; estimation and
+    scenarios import model and diagnostics, never each other; nothing imports the face."""
+    wrong = [
+        f"{folder}/{name} imports planetias.{room}"
+        for folder, allowed in ALLOWED.items()
+        for name, room in _imported_rooms(folder)
+        if room != folder and room not in allowed
+    ]
+    assert not wrong, "\n".join(wrong)

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from planetias.model.orders import characteristic_orders
-from planetias.scenarios.paper_report import PAPER_TABLE_3, PAPER_TABLE_4
+from planetias.scenarios.reports.paper_report import PAPER_TABLE_3, PAPER_TABLE_4
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 sys.path.insert(0, str(GOLDEN))

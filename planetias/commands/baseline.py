@@ -88,9 +88,9 @@ def run(args) -> int:
     scenario = load_from_args(args)
     loads = _loads(args, scenario)
     import planetias
-    from planetias.scenarios.atomic import atomic_write_files
-    from planetias.scenarios.figure_io import figure_bytes
-    from planetias.scenarios.progress import Progress
+    from planetias.infrastructure.atomic import atomic_write_files
+    from planetias.infrastructure.progress import Progress
+    from planetias.scenarios.reports.figure_io import figure_bytes
 
     settings = {}
     if args.max_iterations is not None:

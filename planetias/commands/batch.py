@@ -1,10 +1,11 @@
 """``planetias batch REC... | --manifest FILE.csv --scenario S --out DIR``: many recordings.
 
 Each recording is diagnosed and identified as one task on Dask (:mod:`.batch_task`,
-:mod:`.batch_engine`): a local cluster of ``--workers`` processes, or the workers of the
+:mod:`planetias.scenarios.batch.engine`): a local cluster of ``--workers`` processes, or the
+workers of the
 scheduler at ``--scheduler ADDRESS`` (they must see the recordings at the same paths).
 ``DIR`` receives ``results/<name>.json`` per recording, ``results.csv`` and
-``results.parquet`` (:mod:`.batch_table`), each written as its task ends, and
+``results.parquet`` (:mod:`planetias.scenarios.batch.table`), each written as its task ends, and
 ``summary.png`` at the end. A rerun skips the recordings whose result matches their
 content, scenario and options. Progress on stderr.
 
@@ -86,14 +87,14 @@ def batch_command(args) -> int:
     """Check the inputs, run the tasks, write the table and the figure."""
     import dataclasses
 
-    from planetias.scenarios.batch_engine import FLEET_HINT, missing_fleet, run_tasks
-    from planetias.scenarios.batch_manifest import (
+    from planetias.scenarios.batch.cluster_options import check_scheduler, check_workers
+    from planetias.scenarios.batch.engine import FLEET_HINT, missing_fleet, run_tasks
+    from planetias.scenarios.batch.manifest import (
         ManifestError,
         check_items,
         items_from_recordings,
         read_manifest,
     )
-    from planetias.scenarios.cluster_options import check_scheduler, check_workers
 
     from .output_checks import check_output_dir, command_inputs
 
@@ -122,9 +123,9 @@ def batch_command(args) -> int:
 
     tasks = recording_tasks(items, args.diagnose_only)
     docs = run_tasks(tasks, out, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
-    from planetias.scenarios.batch_figures import batch_figure
-    from planetias.scenarios.batch_table import row_from_document
-    from planetias.scenarios.figure_io import save_figure
+    from planetias.scenarios.batch.table import row_from_document
+    from planetias.scenarios.reports.batch_figures import batch_figure
+    from planetias.scenarios.reports.figure_io import save_figure
 
     rows = [row_from_document(d) for d in docs]
     save_figure(batch_figure(rows), out / "summary.png")

@@ -1,6 +1,7 @@
 """``planetias cache info|clear``: the compiled-model cache's folder, size and limit.
 
-The cache (:mod:`planetias.model.compiled_cache`) keeps each JIT-compiled integrator on disk so
+The cache (:mod:`planetias.infrastructure.compiled_cache`) keeps each JIT-compiled integrator on
+disk so
 that a model is compiled once per machine; ``$PLANETIAS_CACHE_DIR`` moves it and
 ``$PLANETIAS_CACHE_MAX_MB`` bounds it (least recently used entries go first). ``info`` prints
 the folder, the number of entries, their total size and the limit; ``clear`` deletes every
@@ -38,7 +39,7 @@ def register(subparsers: Any) -> None:
 
 def cache_command(args) -> int:
     """Print the cache's usage, or clear it."""
-    from planetias.model.compiled_cache import LIMIT_ENV, cache_usage, clear_cache
+    from planetias.infrastructure.compiled_cache import LIMIT_ENV, cache_usage, clear_cache
 
     if args.action == "clear":
         removed, freed = clear_cache()

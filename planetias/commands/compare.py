@@ -92,10 +92,10 @@ def _table(results) -> str:
 
 def compare_command(args) -> int:
     """Run every requested torque balance and write table, figures and JSON."""
+    from planetias.infrastructure.atomic import atomic_output_dir
     from planetias.model.orders import characteristic_orders
-    from planetias.scenarios.atomic import atomic_output_dir
-    from planetias.scenarios.figure_io import save_figure
-    from planetias.scenarios.torque_balance_comparison import (
+    from planetias.scenarios.reports.figure_io import save_figure
+    from planetias.scenarios.reports.torque_balance_comparison import (
         compare_variants,
         comparison_figure,
         pin_stiffness_sweep,

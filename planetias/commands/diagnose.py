@@ -1,7 +1,7 @@
 """``planetias diagnose RECORDING --scenario SCENARIO``: the paper's chain and a verdict.
 
 :func:`planetias.diagnose` does the work: the recording becomes IAS (elapsed-time method, after
-the pulse-train check of :func:`~planetias.scenarios.pulse_pipeline.process_pulses`); the
+the pulse-train check of :func:`~planetias.scenarios.pulses.pulse_pipeline.process_pulses`); the
 scenario supplies the gear
 set's characteristic orders (abnormal order ``O_as`` = the sun-fault order, ``O_m`` = the mesh
 order; Table 2). Then: :func:`~planetias.diagnostics.analyze_abnormal` (order and envelope
@@ -19,7 +19,7 @@ import math
 import sys
 from typing import Any
 
-from planetias.scenarios.pulse_pipeline import (
+from planetias.scenarios.pulses.pulse_pipeline import (
     scenario_orders,
 )
 
@@ -65,7 +65,7 @@ def register(subparsers: Any) -> None:
 def diagnose_command(args) -> int:
     """Read, check, analyse, classify (:func:`planetias.diagnose`); print and write."""
     import planetias
-    from planetias.scenarios.progress import step
+    from planetias.infrastructure.progress import step
 
     from .output_checks import check_output_dir, scenario_inputs
 
@@ -92,7 +92,7 @@ def diagnose_command(args) -> int:
     for caveat in result["caveats"][len(processed.warnings) :]:
         print(f"planetias: warning: {processed.recording.source}: {caveat}", file=sys.stderr)
     if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
+        from planetias.infrastructure.atomic import atomic_output_dir
 
         with (
             step("drawing the figures", quiet=args.quiet),
@@ -109,13 +109,13 @@ def diagnose_command(args) -> int:
 
 
 def _figures(out, processed, diagnosis, scenario) -> None:
-    from planetias.scenarios.diagnostics_figures import (
+    from planetias.scenarios.reports.diagnostics_figures import (
         envelope_figure,
         ias_waveform_figure,
         order_spectrum_figure,
         reconstruction_figure,
     )
-    from planetias.scenarios.figure_io import save_figure
+    from planetias.scenarios.reports.figure_io import save_figure
 
     a, n = diagnosis.analysis, diagnosis.n_used
     o = scenario_orders(scenario)

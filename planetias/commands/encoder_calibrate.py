@@ -2,12 +2,12 @@
 line errors from recordings that separate them from the gears.
 
 Each recording is read and checked like ``ias`` does
-(:func:`planetias.scenarios.pulse_pipeline.process_pulses`),
+(:func:`planetias.scenarios.pulses.pulse_pipeline.process_pulses`),
 reduced to its mean relative interval by line, and the pattern separated from the gears'
 response (:func:`planetias.diagnostics.line_calibration.calibrate_line_errors`): from a
 no-load recording alone, from two or more loads (``--load-torque``), or from recordings at one
 light load (a rig's drag torque), the scenario's predicted response at that load subtracted
-(:func:`planetias.scenarios.gear_response.predicted_gear_response`) and the error that leaves
+(:func:`planetias.scenarios.pulses.gear_response.predicted_gear_response`) and the error that leaves
 stated. A load too high for that (the prediction's error a sizeable part of the gears'
 response at the scenario's operating load) is refused with the numbers; ``--leave-gear-orders``
 then calibrates away from the gear orders only, leaving them uncorrected (the file says so).
@@ -39,7 +39,7 @@ __all__ = ["register"]
 #: scenario's operating load (rms over the gear orders, as line errors) [-]. Identification
 #: reads that response; a calibration leaving a tenth of it in the line errors moves what the
 #: fit sees by a tenth, where the fault's and the offset's intervals are a few per cent. The
-#: paper's set at 0.5 N m: 0.8 %, so its limit is about 6.6 N m (measured, issue 25).
+#: paper's set at 0.5 N m: 0.8 %, so its limit is about 6.6 N m (measured; docs/validation.md).
 MAX_BIAS_FRACTION = 0.1
 
 TWO_LOADS = (
@@ -114,7 +114,7 @@ def _reduce(args, scenario, loads):
         calibrate_line_errors,
         line_pattern,
     )
-    from planetias.scenarios.pulse_pipeline import (
+    from planetias.scenarios.pulses.pulse_pipeline import (
         gear_protected_orders,
         process_pulses,
         read_with_ppr,
@@ -169,7 +169,7 @@ def _predicted(args, scenario, patterns, loads, gear) -> tuple[list, list, dict]
     import numpy as np
 
     from planetias.diagnostics.line_calibration import line_error_rms
-    from planetias.scenarios.gear_response import UNCERTAINTY, predicted_gear_response
+    from planetias.scenarios.pulses.gear_response import UNCERTAINTY, predicted_gear_response
 
     ppr = patterns[0].ppr
     responses = [
@@ -230,8 +230,8 @@ def run(args) -> int:
     import json
 
     from planetias.diagnostics.line_calibration import calibrate_line_errors
-    from planetias.scenarios.atomic import atomic_write_bytes
-    from planetias.scenarios.encoder_calibration_file import calibration_document
+    from planetias.infrastructure.atomic import atomic_write_bytes
+    from planetias.scenarios.recordings.encoder_calibration_file import calibration_document
 
     out = check_output_file(args.out, inputs=command_inputs(args))
     scenario = load_from_args(args)

@@ -1,9 +1,9 @@
 """``planetias ias RECORDING --out FILE``: an encoder recording back to IAS, with its report.
 
 The recording is read, its pulse train checked (and repaired, corrected for the line-spacing
-error or a calibration on request: :func:`planetias.scenarios.pulse_pipeline.process_pulses`)
+error or a calibration on request: :func:`planetias.scenarios.pulses.pulse_pipeline.process_pulses`)
 and the carrier IAS on the encoder's equal-angle grid (elapsed-time method) written with the
-quality report and the noise by kind (:func:`planetias.scenarios.ias_file.ias_bytes`).
+quality report and the noise by kind (:func:`planetias.scenarios.recordings.ias_file.ias_bytes`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 import sys
 from typing import Any
 
-from planetias.scenarios.pulse_pipeline import (
+from planetias.scenarios.pulses.pulse_pipeline import (
     ProcessedPulses,
     gear_protected_orders,
     minimum_pulses,
@@ -112,9 +112,9 @@ def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool, full: 
 
 def ias_command(args) -> int:
     """Recording -> checked pulse train -> IAS file."""
-    from planetias.scenarios.atomic import atomic_write_bytes
-    from planetias.scenarios.ias_file import ias_bytes
-    from planetias.scenarios.progress import step
+    from planetias.infrastructure.atomic import atomic_write_bytes
+    from planetias.infrastructure.progress import step
+    from planetias.scenarios.recordings.ias_file import ias_bytes
 
     out = check_output_file(args.out, inputs=command_inputs(args))
     check_pulse_inputs(args)

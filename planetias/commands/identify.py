@@ -120,8 +120,8 @@ def identify_command(args) -> int:
     from planetias.api import fit_prepared, prepare_identification
     from planetias.estimation import ConvergenceError, Identifier, RecordingError
     from planetias.identification import tuned_uncertainty
+    from planetias.infrastructure.progress import Progress, step
     from planetias.model.simulation import SimulationError
-    from planetias.scenarios.progress import Progress, step
 
     settings = _settings_from(args)
     scenario = load_from_args(args)
@@ -171,9 +171,9 @@ def identify_command(args) -> int:
             raise CommandFailed(str(error)) from None
     doc = fit.to_dict()
     if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
-        from planetias.scenarios.figure_io import save_figure
-        from planetias.scenarios.identify_figures import estimates_figure, residual_figure
+        from planetias.infrastructure.atomic import atomic_output_dir
+        from planetias.scenarios.reports.figure_io import save_figure
+        from planetias.scenarios.reports.identify_figures import estimates_figure, residual_figure
 
         with (
             step("writing the figures", quiet=args.quiet),

@@ -89,9 +89,9 @@ def write_refusal(args, error, data, identifier_lines) -> None:
     if args.json:
         emit_json(doc)
     if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
-        from planetias.scenarios.figure_io import save_figure
-        from planetias.scenarios.identify_figures import quality_figure
+        from planetias.infrastructure.atomic import atomic_output_dir
+        from planetias.scenarios.reports.figure_io import save_figure
+        from planetias.scenarios.reports.identify_figures import quality_figure
 
         average = None
         if quality is not None and data.size >= identifier_lines:
@@ -116,7 +116,7 @@ def write_not_converged(args, error) -> None:
     if args.json:
         emit_json(doc)
     if args.out:
-        from planetias.scenarios.atomic import atomic_output_dir
+        from planetias.infrastructure.atomic import atomic_output_dir
 
         with atomic_output_dir(args.out) as out:
             out.write_json("identification.json", doc)

@@ -1,7 +1,8 @@
-"""``planetias map SCENARIO --out DIR``: where the paper's discriminant holds (issue 12).
+"""``planetias map SCENARIO --out DIR``: where the paper's discriminant holds.
 
-The computation is :func:`planetias.scenarios.discriminant_map.discriminant_map`, the figures
-:mod:`planetias.scenarios.map_figures`; this module parses, calls, prints and writes
+The computation is :func:`planetias.scenarios.reports.discriminant_map.discriminant_map`, the
+figures
+:mod:`planetias.scenarios.reports.map_figures`; this module parses, calls, prints and writes
 ``map.json``, ``map.md`` and the heat maps into ``--out`` (atomically).
 """
 
@@ -71,10 +72,14 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Compute the map, print its table, write the files."""
-    from planetias.scenarios.atomic import atomic_output_dir
-    from planetias.scenarios.discriminant_map import check_map_axes, discriminant_map, map_table
-    from planetias.scenarios.map_figures import write_map_figures
-    from planetias.scenarios.progress import Progress
+    from planetias.infrastructure.atomic import atomic_output_dir
+    from planetias.infrastructure.progress import Progress
+    from planetias.scenarios.reports.discriminant_map import (
+        check_map_axes,
+        discriminant_map,
+        map_table,
+    )
+    from planetias.scenarios.reports.map_figures import write_map_figures
 
     check_output_dir(args.out, scenario_inputs(args))
     check_map_axes(args.offsets, args.faults, args.balances, args.models, args.phase_deg)

@@ -36,8 +36,8 @@ def command_inputs(args: argparse.Namespace, scenarios=()) -> list[str]:
     scenario (resolved if shipped) and the files that scenario names
     (``encoder.line_error_file``, after ``--set``), and those of ``scenarios`` (``(spec,
     overrides)`` pairs: a manifest's rows). Each is registered so that no output of the run
-    replaces it (:func:`planetias.scenarios.atomic.protect_input`)."""
-    from planetias.scenarios.atomic import protect_input
+    replaces it (:func:`planetias.infrastructure.atomic.protect_input`)."""
+    from planetias.infrastructure.atomic import protect_input
 
     inputs: list[str] = []
     for name in _INPUT_OPTIONS:
@@ -104,7 +104,7 @@ def check_output_file(
     UsageError
         Exit code 2, one line.
     """
-    from planetias.scenarios.atomic import protect_input
+    from planetias.infrastructure.atomic import protect_input
 
     inputs = [str(source) for source in inputs if source]
     for source in inputs:
@@ -138,7 +138,7 @@ def check_output_dir(path: str | None, inputs: Any = (), option: str = "--out") 
     UsageError
         Exit code 2, one line.
     """
-    from planetias.scenarios.atomic import protect_input
+    from planetias.infrastructure.atomic import protect_input
 
     inputs = [str(source) for source in inputs if source]
     for source in inputs:
@@ -167,8 +167,8 @@ def check_output_dir(path: str | None, inputs: Any = (), option: str = "--out") 
 
 def _replaced_by_run(folder: Path, source: str) -> bool:
     """Whether ``source`` is one of the files the folder's last run wrote (its manifest)."""
-    from planetias.scenarios.atomic import MANIFEST
-    from planetias.scenarios.input_files import parse_json, read_input_text
+    from planetias.infrastructure.atomic import MANIFEST
+    from planetias.scenarios.recordings.input_files import parse_json, read_input_text
 
     try:
         listed = parse_json(read_input_text(folder / MANIFEST, "manifest", 1 << 24), "manifest")

@@ -33,8 +33,8 @@ def register(subparsers) -> None:
 def _cases(overrides, quiet):
     from planetias.model.simulation import SimulationError
     from planetias.scenarios.loader import load_scenario
-    from planetias.scenarios.paper_report import CONDITIONS, PaperCase
-    from planetias.scenarios.simulation_report import ias_analysis, simulate_scenario
+    from planetias.scenarios.reports.paper_report import CONDITIONS, PaperCase
+    from planetias.scenarios.reports.simulation_report import ias_analysis, simulate_scenario
 
     scenarios = {name: load_scenario(f"paper/{name}", overrides=overrides) for name in CONDITIONS}
     cases = {}
@@ -51,10 +51,10 @@ def _cases(overrides, quiet):
 def _figures(cases, out) -> list[str]:
     """Figs. 2-4, 7-8 (stiffness) and 9-12 (IAS), as paths relative to the report."""
     from planetias.model.orders import characteristic_orders
-    from planetias.scenarios import diagnostics_figures as figs
-    from planetias.scenarios.figure_io import save_figure
-    from planetias.scenarios.paper_report import TITLES
-    from planetias.scenarios.stiffness_figures import stiffness_figures
+    from planetias.scenarios.reports import diagnostics_figures as figs
+    from planetias.scenarios.reports.figure_io import save_figure
+    from planetias.scenarios.reports.paper_report import TITLES
+    from planetias.scenarios.reports.stiffness_figures import stiffness_figures
 
     fault_case = cases["sun_fault_eccentricity"].run.scenario.parameters
     drawn = stiffness_figures(
@@ -102,9 +102,9 @@ def _refuse_condition_overrides(overrides) -> None:
 
 def paper_command(args) -> int:
     """Run the four conditions and write the report."""
+    from planetias.infrastructure.atomic import atomic_output_dir
     from planetias.model.orders import characteristic_orders
-    from planetias.scenarios.atomic import atomic_output_dir
-    from planetias.scenarios.paper_report import markdown_report, pattern_checks
+    from planetias.scenarios.reports.paper_report import markdown_report, pattern_checks
 
     start = time.perf_counter()
     check_output_dir(args.out)

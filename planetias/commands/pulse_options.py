@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from planetias.scenarios.pulse_pipeline import ProcessedPulses, report_summary
+from planetias.scenarios.pulses.pulse_pipeline import ProcessedPulses, report_summary
 
 from .support import positive_float, positive_int
 
@@ -16,18 +16,18 @@ def check_pulse_inputs(args) -> None:
     """Before any work (and any heavy import): the recording is a regular file of a size that
     can be read, and ``--encoder``'s calibration is one (it is read again where it is used).
     Options that contradict each other are refused before any file is opened."""
-    from planetias.scenarios.input_files import check_input_file
+    from planetias.scenarios.recordings.input_files import check_input_file
 
     from .support import UsageError
 
     if getattr(args, "encoder", None) is not None and getattr(args, "remove_line_error", False):
         raise UsageError("give --encoder or --remove-line-error, not both")
-    from planetias.scenarios.recording_io import MAX_RECORDING_BYTES
+    from planetias.scenarios.recordings.recording_io import MAX_RECORDING_BYTES
 
     if isinstance(getattr(args, "recording", None), str):
         check_input_file(args.recording, "recording", MAX_RECORDING_BYTES)
     if getattr(args, "encoder", None) is not None:
-        from planetias.scenarios.encoder_calibration_file import read_encoder_calibration
+        from planetias.scenarios.recordings.encoder_calibration_file import read_encoder_calibration
 
         read_encoder_calibration(args.encoder)
 

@@ -1,7 +1,7 @@
 """``planetias record SCENARIO --out FILE``: a simulated encoder recording and its truth.
 
 The scenario is simulated and its encoder's artefacts added (:func:`planetias.record`, that is
-:func:`planetias.scenarios.recorder.record_scenario`); the rising-edge time of every line
+:func:`planetias.scenarios.recordings.recorder.record_scenario`); the rising-edge time of every line
 crossing is written as CSV, NPZ, HDF5, MATLAB, TDMS or WAV by ``--format`` or the suffix of
 FILE, with ``FILE.truth.json`` beside it saying what was simulated, atomically together.
 """
@@ -87,11 +87,11 @@ _WAV_SAMPLE_RATE = 2e6
 
 def record_command(args) -> int:
     """Simulate, add the encoder artefacts, write the recording and its truth atomically."""
+    from planetias.infrastructure.atomic import atomic_write_files
     from planetias.model.simulation import SimulationError
-    from planetias.scenarios.atomic import atomic_write_files
-    from planetias.scenarios.recorder import record_scenario
-    from planetias.scenarios.recording_io import format_of, recording_bytes
-    from planetias.scenarios.write_formats import FORMAT_NAMES
+    from planetias.scenarios.recordings.recorder import record_scenario
+    from planetias.scenarios.recordings.recording_io import format_of, recording_bytes
+    from planetias.scenarios.recordings.write_formats import FORMAT_NAMES
 
     out = check_output_file(args.out, inputs=scenario_inputs(args))
     fmt = FORMAT_NAMES[args.format] if args.format else format_of(out)

@@ -36,7 +36,7 @@ def register(subparsers) -> None:
 
 def _simulate(scenario, quiet: bool, floquet: bool = True):
     from planetias.model.simulation import SimulationError, UnstableOrbitError
-    from planetias.scenarios.simulation_report import simulate_scenario
+    from planetias.scenarios.reports.simulation_report import simulate_scenario
 
     try:
         return simulate_scenario(scenario, quiet=quiet, floquet=floquet)
@@ -48,9 +48,13 @@ def _simulate(scenario, quiet: bool, floquet: bool = True):
 
 def run_command(args) -> int:
     """Simulate and write the results atomically."""
-    from planetias.scenarios.atomic import atomic_output_dir
-    from planetias.scenarios.figure_io import save_figure
-    from planetias.scenarios.simulation_report import carrier_ias_figure, ias_arrays, summary
+    from planetias.infrastructure.atomic import atomic_output_dir
+    from planetias.scenarios.reports.figure_io import save_figure
+    from planetias.scenarios.reports.simulation_report import (
+        carrier_ias_figure,
+        ias_arrays,
+        summary,
+    )
 
     check_output_dir(args.out, scenario_inputs(args))
     scenario = load_from_args(args)
@@ -91,7 +95,7 @@ def modes_command(args) -> int:
 
     from planetias.model.modes import modal_analysis
     from planetias.model.simulation import SimulationError, UnstableOrbitError
-    from planetias.scenarios.simulation_report import build_model
+    from planetias.scenarios.reports.simulation_report import build_model
 
     scenario = load_from_args(args)
     model, simulator = build_model(scenario)

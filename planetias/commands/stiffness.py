@@ -1,7 +1,8 @@
 """``planetias stiffness SCENARIO``: mesh-stiffness summary and figures (Figs. 2-4, 7, 8).
 
 The computation is :func:`planetias.model.stiffness_summary.stiffness_summary` and the figures
-come from :mod:`planetias.scenarios.stiffness_figures`; both are imported only when the command
+come from :mod:`planetias.scenarios.reports.stiffness_figures`; both are imported only when the
+command
 runs, so the rest of the command line works without them.
 
 Interface expected of those modules:
@@ -25,7 +26,7 @@ from .support import CommandFailed, add_command, emit_json, format_mapping, load
 __all__ = ["register"]
 
 MESH_STIFFNESS = "planetias.model.stiffness_summary"
-FIGURES = "planetias.scenarios.stiffness_figures"
+FIGURES = "planetias.scenarios.reports.stiffness_figures"
 
 
 def register(subparsers: Any) -> None:
@@ -55,8 +56,8 @@ def _import(name: str, needed_for: str) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Compute and print (and with ``--out`` write) the stiffness summary."""
-    from planetias.scenarios.atomic import atomic_output_dir
-    from planetias.scenarios.progress import step
+    from planetias.infrastructure.atomic import atomic_output_dir
+    from planetias.infrastructure.progress import step
 
     if args.out is not None:
         check_output_dir(args.out, scenario_inputs(args))
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.out:
         figures = _import(FIGURES, "planetias stiffness --out")
-        from planetias.scenarios.figure_io import save_figure
+        from planetias.scenarios.reports.figure_io import save_figure
 
         draw = getattr(figures, "stiffness_figures", None)
         if draw is None:

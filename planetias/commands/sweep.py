@@ -2,7 +2,8 @@
 
 Every point of the grids (:mod:`.sweep_grid`) is simulated like ``planetias record`` and
 diagnosed like ``planetias diagnose`` (:mod:`.sweep_task`), one Dask task each, on the batch
-engine (:mod:`.batch_engine`): ``DIR/results/<point>.json``, ``DIR/results.csv`` and
+engine (:mod:`planetias.scenarios.batch.engine`): ``DIR/results/<point>.json``, ``DIR/results.csv``
+and
 ``DIR/results.parquet`` as each point ends, ``DIR/sweep.png`` at the end (one or two keys);
 a rerun skips the points done. Needs the ``fleet`` extra (``--workers 0`` needs pyarrow
 only).
@@ -64,9 +65,9 @@ def register(subparsers: Any) -> None:
 
 def sweep_command(args) -> int:
     """Check the grid, run the points, write the table and the figure."""
-    from planetias.scenarios.batch_engine import FLEET_HINT, missing_fleet, run_tasks
-    from planetias.scenarios.cluster_options import check_scheduler, check_workers
-    from planetias.scenarios.sweep_grid import (
+    from planetias.scenarios.batch.cluster_options import check_scheduler, check_workers
+    from planetias.scenarios.batch.engine import FLEET_HINT, missing_fleet, run_tasks
+    from planetias.scenarios.batch.sweep_grid import (
         GridError,
         check_grid_values,
         grid_points,
@@ -106,7 +107,7 @@ def sweep_command(args) -> int:
         label="sweep",
         table=(sweep_row, columns),
     )
-    from planetias.scenarios.sweep_figures import sweep_figure
+    from planetias.scenarios.reports.sweep_figures import sweep_figure
 
     rows = [sweep_row(d) for d in docs]
     figure = sweep_figure(rows, [k for k, _ in grids], out / "sweep.png")

@@ -1,6 +1,6 @@
 """``planetias trend DIR``: each gearbox's estimates over time, and the changes that count.
 
-Reads ``DIR/results.csv`` of ``planetias batch`` (:mod:`.batch_trend`), writes
+Reads ``DIR/results.csv`` of ``planetias batch`` (:mod:`planetias.scenarios.batch.trend`), writes
 ``DIR/trend.csv`` (one row per recording: its estimates, their intervals and any change
 flagged against the gearbox's first recording) and ``DIR/trend.png``, and prints one line per
 flagged change. Needs nothing beyond the core install.
@@ -41,12 +41,12 @@ def register(subparsers: Any) -> None:
 
 def trend_command(args) -> int:
     """Read the table, flag the changes, write the trend table and figure as a set."""
-    from planetias.scenarios.atomic import atomic_write_files
-    from planetias.scenarios.batch_figures import trend_figure
-    from planetias.scenarios.batch_table import check_parquet, read_table
-    from planetias.scenarios.batch_trend import gearbox_trends, trend_changes, trend_csv
-    from planetias.scenarios.figure_io import figure_bytes
-    from planetias.scenarios.input_files import shown_path
+    from planetias.infrastructure.atomic import atomic_write_files
+    from planetias.scenarios.batch.table import check_parquet, read_table
+    from planetias.scenarios.batch.trend import gearbox_trends, trend_changes, trend_csv
+    from planetias.scenarios.recordings.input_files import shown_path
+    from planetias.scenarios.reports.batch_figures import trend_figure
+    from planetias.scenarios.reports.figure_io import figure_bytes
 
     from .output_checks import check_output_file
 

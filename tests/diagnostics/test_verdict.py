@@ -164,7 +164,7 @@ PAPER = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")
 @pytest.fixture(scope="module")
 def paper_verdicts():
     from planetias.scenarios.loader import load_scenario
-    from planetias.scenarios.simulation_report import ias_analysis, simulate_scenario
+    from planetias.scenarios.reports.simulation_report import ias_analysis, simulate_scenario
 
     verdicts = {}
     for name in PAPER:

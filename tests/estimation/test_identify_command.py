@@ -1,7 +1,7 @@
 """``planetias identify``: exit codes, JSON, figures; the 'both' twin experiment end to end.
 
 The 'both' recording is made by ``planetias record``. The others are written with
-``planetias.scenarios.recording_io`` from the fit's own encoder model
+``planetias.scenarios.recordings.recording_io`` from the fit's own encoder model
 (:func:`planetias.estimation.ideal_pulse_times`) with the artefacts of ``simulated_recording``,
 and say their first line in their metadata.
 """
@@ -17,7 +17,7 @@ from planetias import cli
 from planetias.model.dynamics import PlanetaryModel
 from planetias.model.encoder_edges import ideal_edge_times
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.recording_io import simulated_recording, write_recording
+from planetias.scenarios.recordings.recording_io import simulated_recording, write_recording
 
 
 def run(capsys, *argv):

@@ -13,7 +13,7 @@ import numpy as np
 
 from planetias.diagnostics import order_spectrum
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.simulation_report import ias_analysis, simulate_scenario
+from planetias.scenarios.reports.simulation_report import ias_analysis, simulate_scenario
 
 HERE = Path(__file__).resolve().parent
 CONDITIONS = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")

@@ -21,11 +21,11 @@ import pytest
 
 from planetias import cli
 from planetias.commands.support import CommandFailed
-from planetias.scenarios import atomic
-from planetias.scenarios.atomic import atomic_output_dir, atomic_write_files
+from planetias.infrastructure import atomic
+from planetias.infrastructure.atomic import atomic_output_dir, atomic_write_files
 from planetias.scenarios.feasibility import check_record_memory
 from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.recording_io import Recording, write_recording
+from planetias.scenarios.recordings.recording_io import Recording, write_recording
 
 HEALTHY = Path(load_scenario("paper/healthy").source)
 
@@ -47,7 +47,8 @@ def assert_refused(code: int, err: str, exit_code: int, *fragments: str) -> None
 @pytest.fixture
 def no_computation(monkeypatch):
     """Fail the test if a simulation, comparison or identification starts."""
-    from planetias.scenarios import recorder, simulation_report, torque_balance_comparison
+    from planetias.scenarios.recordings import recorder
+    from planetias.scenarios.reports import simulation_report, torque_balance_comparison
 
     def reached(*args, **kwargs):
         raise AssertionError("the computation started before the input was refused")
@@ -375,7 +376,7 @@ def test_temporaries_of_a_killed_run_are_removed_by_the_next(tmp_path):
 def test_a_killed_run_leaves_its_staging_to_the_next(tmp_path):
     script = (
         "import os, signal, sys\n"
-        "from planetias.scenarios.atomic import atomic_output_dir\n"
+        "from planetias.infrastructure.atomic import atomic_output_dir\n"
         "with atomic_output_dir(sys.argv[1]) as out:\n"
         "    out.write_text('a.txt', 'half')\n"
         "    os.kill(os.getpid(), signal.SIGKILL)\n"

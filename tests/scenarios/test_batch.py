@@ -14,9 +14,9 @@ import pytest
 
 from planetias.batch_task import recording_tasks
 from planetias.cli import main
-from planetias.scenarios.batch_engine import run_tasks
-from planetias.scenarios.batch_manifest import ManifestError, items_from_recordings, read_manifest
-from planetias.scenarios.batch_table import read_table
+from planetias.scenarios.batch.engine import run_tasks
+from planetias.scenarios.batch.manifest import ManifestError, items_from_recordings, read_manifest
+from planetias.scenarios.batch.table import read_table
 
 
 @pytest.fixture(scope="module")
@@ -189,7 +189,7 @@ def test_batch_without_the_fleet_extra_says_what_to_install(tmp_path, recordings
 
 
 def test_a_row_holds_each_estimate_with_its_interval_and_the_adequacy():
-    from planetias.scenarios.batch_table import row_from_document
+    from planetias.scenarios.batch.table import row_from_document
 
     loss = {"value": 0.3, "std": 0.001, "ci95": [0.298, 0.302], "unit": "-"}
     none = {"value": None, "std": None, "ci95": None, "unit": "deg"}

@@ -15,8 +15,8 @@ import pytest
 
 from planetias import batch_task
 from planetias.cli import main
-from planetias.scenarios.cluster_options import check_scheduler, check_workers
-from planetias.scenarios.recording_io import Recording, write_recording
+from planetias.scenarios.batch.cluster_options import check_scheduler, check_workers
+from planetias.scenarios.recordings.recording_io import Recording, write_recording
 
 PPR = 2500
 
@@ -176,7 +176,7 @@ def test_an_interrupted_task_is_not_a_result_and_the_batch_stops_at_once(
 
 
 def test_a_run_that_fails_before_any_result_leaves_no_folder(folder, monkeypatch, capsys):
-    from planetias.scenarios import batch_engine
+    from planetias.scenarios.batch import engine as batch_engine
 
     def broken(*args, **kwargs):
         raise OSError("the cluster would not start")

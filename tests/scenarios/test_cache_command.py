@@ -7,7 +7,7 @@ import json
 import logging
 
 from planetias import cli
-from planetias.model import compiled_cache
+from planetias.infrastructure import compiled_cache
 
 MIB = 2**20
 
@@ -75,7 +75,7 @@ def test_clear_removes_the_entries_only(tmp_path, monkeypatch, capsys):
 def test_a_bad_limit_is_a_warning_not_an_error(tmp_path, monkeypatch, capsys, caplog):
     _fake_cache(tmp_path, monkeypatch)
     monkeypatch.setenv("PLANETIAS_CACHE_MAX_MB", "two gigs")
-    with caplog.at_level(logging.WARNING, logger="planetias.model.compiled_cache"):
+    with caplog.at_level(logging.WARNING, logger="planetias.infrastructure.compiled_cache"):
         assert cli.main(["cache", "info"]) == 0
     assert "limit: 2048 MiB" in capsys.readouterr().out
     assert [r.levelname for r in caplog.records] == ["WARNING"]

@@ -10,8 +10,8 @@ import pytest
 from planetias.cli import main
 from planetias.diagnostics import analysis_length
 from planetias.model.orders import characteristic_orders
-from planetias.scenarios.pulse_pipeline import minimum_pulses
-from planetias.scenarios.recording_io import Recording, read_recording, write_recording
+from planetias.scenarios.pulses.pulse_pipeline import minimum_pulses
+from planetias.scenarios.recordings.recording_io import Recording, read_recording, write_recording
 
 PAPER = ("healthy", "sun_fault", "sun_eccentricity", "sun_fault_eccentricity")
 PNG = b"\x89PNG\r\n\x1a\n"

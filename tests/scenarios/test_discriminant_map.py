@@ -7,8 +7,8 @@ import json
 import pytest
 
 from planetias.cli import main
-from planetias.scenarios.discriminant_map import first_order_reach
 from planetias.scenarios.loader import load_scenario
+from planetias.scenarios.reports.discriminant_map import first_order_reach
 
 # a short record, and fewer fault harmonics for a faster build (its lstsq is 3.5 s at 300)
 SHORT = ["simulation.carrier_revolutions=2", "mesh_stiffness.fault_harmonics=150"]

@@ -11,13 +11,17 @@ import pytest
 from planetias.cli import main
 from planetias.diagnostics.line_calibration import LineCalibration
 from planetias.estimation import MeasuredIAS, assess_recording
-from planetias.scenarios.encoder_calibration_file import (
+from planetias.scenarios.loader import load_scenario
+from planetias.scenarios.pulses.pulse_pipeline import (
+    gear_protected_orders,
+    noise_of,
+    process_pulses,
+)
+from planetias.scenarios.recordings.encoder_calibration_file import (
     calibration_document,
     read_encoder_calibration,
 )
-from planetias.scenarios.loader import load_scenario
-from planetias.scenarios.pulse_pipeline import gear_protected_orders, noise_of, process_pulses
-from planetias.scenarios.recording_io import read_recording
+from planetias.scenarios.recordings.recording_io import read_recording
 
 ENCODER = [
     "encoder.line_error_urad_rms=20",

@@ -9,7 +9,7 @@ import types
 import numpy as np
 import pytest
 
-from planetias.scenarios.figure_io import save_figure
+from planetias.scenarios.reports.figure_io import save_figure
 
 
 def _spectrum(top: float, step: float = 0.25):
@@ -25,8 +25,8 @@ def test_drawing_and_saving_never_load_pyplot_or_choose_a_backend(tmp_path):
     code = f"""
 import sys, types
 import numpy as np
-from planetias.scenarios import diagnostics_figures as d, stiffness_figures as s
-from planetias.scenarios.figure_io import save_figure
+from planetias.scenarios.reports import diagnostics_figures as d, stiffness_figures as s
+from planetias.scenarios.reports.figure_io import save_figure
 angle = np.linspace(0.1, 12.0, 600)
 fig = d.ias_waveform_figure([("x", angle, np.sin(9 * angle))], abnormal_period=0.5)
 save_figure(fig, {str(tmp_path / "w.png")!r})
@@ -54,7 +54,7 @@ def test_save_figure_writes_atomically_and_returns_the_path(tmp_path):
 
 
 def test_the_ias_figure_zooms_on_one_abnormal_period():
-    from planetias.scenarios.diagnostics_figures import ias_waveform_figure
+    from planetias.scenarios.reports.diagnostics_figures import ias_waveform_figure
 
     angle = 2 * math.pi * np.arange(1, 5 * 500 + 1) / 500
     period = 2 * math.pi / 12
@@ -72,7 +72,7 @@ def test_the_ias_figure_zooms_on_one_abnormal_period():
 
 
 def test_the_order_spectrum_shows_the_fourth_mesh_line_and_its_sidebands():
-    from planetias.scenarios.diagnostics_figures import order_spectrum_figure
+    from planetias.scenarios.reports.diagnostics_figures import order_spectrum_figure
 
     fig = order_spectrum_figure([("a", _spectrum(600.0))], ORDERS, n_sidebands=3)
     right = fig.axes[0].get_xlim()[1]
@@ -80,7 +80,7 @@ def test_the_order_spectrum_shows_the_fourth_mesh_line_and_its_sidebands():
 
 
 def test_the_per_planet_stiffness_legend_sits_outside_the_panels():
-    from planetias.scenarios.stiffness_figures import figure_7_eccentric_sun
+    from planetias.scenarios.reports.stiffness_figures import figure_7_eccentric_sun
 
     angle = np.linspace(0.0, 1.5, 300)
     stiffness = 1e9 + 1e8 * np.sin(np.arange(3)[:, None] + 20 * angle[None, :])
@@ -92,13 +92,16 @@ def test_the_per_planet_stiffness_legend_sits_outside_the_panels():
 def test_single_panel_figures_draw_into_given_axes():
     from matplotlib.figure import Figure
 
-    from planetias.scenarios.stiffness_figures import figure_2_sun_planet
+    from planetias.scenarios.reports.stiffness_figures import figure_2_sun_planet
 
     host = Figure()
     left, right = host.subplots(1, 2)
     assert figure_2_sun_planet(np.linspace(0, 1, 50), np.ones(50), ax=right) is host
     assert right.lines and not left.lines
-    from planetias.scenarios.diagnostics_figures import ias_waveform_figure, order_spectrum_figure
+    from planetias.scenarios.reports.diagnostics_figures import (
+        ias_waveform_figure,
+        order_spectrum_figure,
+    )
 
     assert order_spectrum_figure([("a", _spectrum(400.0))], ORDERS, ax=left) is host
     assert left.lines and len(host.axes) == 2
@@ -139,7 +142,7 @@ def test_the_command_line_chooses_a_display_free_backend(monkeypatch, capsys):
 
 
 def _batch_row(name, gearbox, verdict, loss=None, depth=None, offset=None, status="ok"):
-    from planetias.scenarios.batch_table import COLUMNS
+    from planetias.scenarios.batch.table import COLUMNS
 
     row = dict.fromkeys(COLUMNS)
     row.update(name=name, gearbox=gearbox, status=status, verdict=verdict)
@@ -157,7 +160,7 @@ def test_the_batch_summary_draws_only_what_the_rows_hold_on_integer_counts():
     """A batch identified with a paper scenario holds the loss and Eq. 14's depth, not the
     sun's offset: no offset panel (and no '--diagnose-only?' for a batch that identified);
     three recordings counted on ticks 0, 1, 2, 3, never 0.5; the legend beside the axes."""
-    from planetias.scenarios.batch_figures import batch_figure
+    from planetias.scenarios.reports.batch_figures import batch_figure
 
     rows = [
         _batch_row("r1", "WT01", "localized fault", loss=0.3, depth=0.01),
@@ -188,7 +191,7 @@ def test_the_batch_summary_draws_only_what_the_rows_hold_on_integer_counts():
 
 
 def test_the_trend_figure_draws_only_what_the_rows_hold():
-    from planetias.scenarios.batch_figures import trend_figure
+    from planetias.scenarios.reports.batch_figures import trend_figure
 
     rows = [_batch_row(f"a{i}", "WT01", "healthy", loss=0.01 * i, depth=0.02) for i in (1, 2)]
     for i, row in enumerate(rows):

@@ -14,8 +14,8 @@ import pytest
 
 import planetias
 from planetias.cli import main
-from planetias.scenarios.input_files import parse_json, read_input_bytes, shown_path
-from planetias.scenarios.recording_io import Recording, read_recording, write_recording
+from planetias.scenarios.recordings.input_files import parse_json, read_input_bytes, shown_path
+from planetias.scenarios.recordings.recording_io import Recording, read_recording, write_recording
 
 PPR = 2500
 SPEED = 900 * 2 * math.pi / 60 / 5
@@ -118,7 +118,7 @@ def test_the_api_refuses_them_too(specials):
 
 
 def test_an_unreadable_file_is_bad_input(folder, capsys, monkeypatch):
-    from planetias.scenarios import input_files
+    from planetias.scenarios.recordings import input_files
 
     def denied(path, flags):
         raise PermissionError(13, "Permission denied", str(path))
@@ -230,7 +230,7 @@ def test_the_calibration_is_never_the_output(folder, capsys):
 
 
 def test_an_output_folder_never_replaces_an_input_its_last_run_wrote(folder, capsys):
-    from planetias.scenarios.atomic import (
+    from planetias.infrastructure.atomic import (
         InputOverwriteError,
         atomic_output_dir,
         protect_input,
@@ -280,7 +280,7 @@ def test_api_arguments_are_checked(folder):
 
 
 def test_one_channel_twice_is_not_quadrature(folder):
-    from planetias.scenarios.write_formats import recording_bytes, sampled_form
+    from planetias.scenarios.recordings.write_formats import recording_bytes, sampled_form
 
     original = Recording(edges(1), ppr=PPR)
     path = folder / "s.npz"
@@ -321,7 +321,7 @@ def test_hdf5_data_kept_in_another_file_is_never_read(folder, capsys):
 
 
 def test_a_tdms_file_cut_in_half_is_refused(folder, capsys):
-    from planetias.scenarios.write_formats import recording_bytes
+    from planetias.scenarios.recordings.write_formats import recording_bytes
 
     data = recording_bytes(Recording(edges(), ppr=PPR), "tdms")
     (folder / "whole.tdms").write_bytes(data)

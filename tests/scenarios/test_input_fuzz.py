@@ -25,13 +25,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from planetias.scenarios.batch_manifest import COLUMNS, check_items, read_manifest
-from planetias.scenarios.batch_table import COLUMNS as TABLE_COLUMNS
-from planetias.scenarios.batch_table import read_table
-from planetias.scenarios.batch_trend import gearbox_trends, trend_changes, trend_csv
-from planetias.scenarios.encoder_calibration_file import read_encoder_calibration
-from planetias.scenarios.recording_io import Recording, write_recording
-from planetias.scenarios.sweep_grid import check_grid_values, grid_points, parse_grid
+from planetias.scenarios.batch.manifest import COLUMNS, check_items, read_manifest
+from planetias.scenarios.batch.sweep_grid import check_grid_values, grid_points, parse_grid
+from planetias.scenarios.batch.table import COLUMNS as TABLE_COLUMNS
+from planetias.scenarios.batch.table import read_table
+from planetias.scenarios.batch.trend import gearbox_trends, trend_changes, trend_csv
+from planetias.scenarios.recordings.encoder_calibration_file import read_encoder_calibration
+from planetias.scenarios.recordings.recording_io import Recording, write_recording
 
 FOLDER = Path(tempfile.mkdtemp(prefix="planetias-input-fuzz-"))
 PPR = 16

@@ -10,7 +10,7 @@ import pytest
 
 from planetias.cli import main
 from planetias.diagnostics import ias_from_pulse_times, order_spectrum
-from planetias.scenarios.recording_io import Recording, read_recording, write_recording
+from planetias.scenarios.recordings.recording_io import Recording, read_recording, write_recording
 
 CARRIER_SPEED = 900 * 2 * math.pi / 60 / 5  # [rad/s] Table 1 at 900 r/min
 
@@ -132,7 +132,7 @@ def test_record_refuses_bad_outputs_before_simulating(capsys, tmp_path):
 
 def _fake_simulation(monkeypatch):
     """Make ``record`` skip the simulation: a carrier at constant speed."""
-    from planetias.scenarios import recorder
+    from planetias.scenarios.recordings import recorder
 
     def edges(scenario, quiet=True):
         count = round(scenario.simulation.carrier_revolutions * 2500) + 1
@@ -142,7 +142,7 @@ def _fake_simulation(monkeypatch):
 
 
 def test_record_interrupted_leaves_nothing(capsys, tmp_path, monkeypatch):
-    from planetias.scenarios import recording_io
+    from planetias.scenarios.recordings import recording_io
 
     _fake_simulation(monkeypatch)
 
@@ -159,7 +159,7 @@ def test_record_interrupted_leaves_nothing(capsys, tmp_path, monkeypatch):
 def test_record_failing_write_keeps_the_old_pair(capsys, tmp_path, monkeypatch, failing_write):
     """A disk that fills while the recording (1) or its truth (2) is written leaves the
     previous recording and truth as they were, and no temporary."""
-    from planetias.scenarios import atomic
+    from planetias.infrastructure import atomic
 
     _fake_simulation(monkeypatch)
     (tmp_path / "r.npz").write_bytes(b"old recording")
@@ -400,7 +400,7 @@ def test_the_truth_names_a_planet_s_and_a_ring_s_fault(tmp_path):
     from types import SimpleNamespace
 
     from planetias.scenarios.loader import load_scenario
-    from planetias.scenarios.recorder import truth_document
+    from planetias.scenarios.recordings.recorder import truth_document
 
     scenario = load_scenario(
         "paper/healthy",

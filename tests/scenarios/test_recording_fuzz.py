@@ -32,9 +32,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from planetias.cli import main
-from planetias.scenarios.recording import Recording
-from planetias.scenarios.recording_io import read_recording
-from planetias.scenarios.write_formats import SampledForm, recording_bytes, sampled_form
+from planetias.scenarios.recordings.recording import Recording
+from planetias.scenarios.recordings.recording_io import read_recording
+from planetias.scenarios.recordings.write_formats import SampledForm, recording_bytes, sampled_form
 
 FOLDER = Path(tempfile.mkdtemp(prefix="planetias-fuzz-"))
 STATS: dict = {

@@ -10,10 +10,10 @@ import time
 import numpy as np
 import pytest
 
-from planetias.scenarios.reader_guard import guarded
-from planetias.scenarios.recording import Recording
-from planetias.scenarios.recording_io import read_recording
-from planetias.scenarios.write_formats import recording_bytes
+from planetias.scenarios.recordings.reader_guard import guarded
+from planetias.scenarios.recordings.recording import Recording
+from planetias.scenarios.recordings.recording_io import read_recording
+from planetias.scenarios.recordings.write_formats import recording_bytes
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork: read in-process")
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from planetias.diagnostics import estimate_line_spacing_error, ias_from_pulse_times
-from planetias.scenarios.recording_io import (
+from planetias.scenarios.recordings.recording_io import (
     Recording,
     read_recording,
     recording_bytes,

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from planetias.scenarios.line_error_file import load_line_errors
+from planetias.scenarios.recordings.line_error_file import load_line_errors
 
 
 def test_json_and_text_give_the_same_errors(tmp_path):

@@ -11,10 +11,10 @@ import pytest
 
 from planetias.cli import main
 from planetias.diagnostics import estimate_line_spacing_error
-from planetias.scenarios.recording import Recording
-from planetias.scenarios.recording_io import read_recording
+from planetias.scenarios.recordings.recording import Recording
+from planetias.scenarios.recordings.recording_io import read_recording
+from planetias.scenarios.recordings.write_formats import recording_bytes, sampled_form
 from planetias.scenarios.shipped import shipped_scenarios
-from planetias.scenarios.write_formats import recording_bytes, sampled_form
 
 PPR = 2500
 FS = 2e6
@@ -99,7 +99,7 @@ def test_a_single_sampled_channel_and_channel_choice(tmp_path):
 @pytest.fixture
 def fake_simulation(monkeypatch):
     """``record`` without the simulation: the ripple train, R * PPR + 1 edges from line 2."""
-    from planetias.scenarios import recorder
+    from planetias.scenarios.recordings import recorder
 
     def edges(scenario, quiet=True):
         ppr = scenario.encoder.ppr
@@ -239,7 +239,7 @@ def test_ias_reports_the_noise_by_kind(tmp_path, fake_simulation, capsys):
 def gear_simulation(monkeypatch):
     """``record`` without the simulation: edges under a speed ripple at the paper's gear orders
     (4, 12, 84 per revolution: the excitation repeats every quarter turn), from line 0."""
-    from planetias.scenarios import recorder
+    from planetias.scenarios.recordings import recorder
 
     def edges(scenario, quiet=True):
         ppr = scenario.encoder.ppr

@@ -9,13 +9,13 @@ import time
 
 import pytest
 
-from planetias.scenarios.atomic import (
+from planetias.infrastructure.atomic import (
     atomic_open,
     atomic_output_dir,
     atomic_write_json,
     atomic_write_text,
 )
-from planetias.scenarios.progress import Progress, step
+from planetias.infrastructure.progress import Progress, step
 
 
 def leftovers(folder) -> list[str]:

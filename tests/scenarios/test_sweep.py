@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from planetias.cli import main
-from planetias.scenarios.sweep_grid import GridError, grid_points, parse_grid, point_name
+from planetias.scenarios.batch.sweep_grid import GridError, grid_points, parse_grid, point_name
 
 
 def test_the_grids_multiply_the_last_fastest():

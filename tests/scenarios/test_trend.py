@@ -6,7 +6,7 @@ import csv
 import io
 
 from planetias.cli import main
-from planetias.scenarios.batch_table import COLUMNS, write_tables
+from planetias.scenarios.batch.table import COLUMNS, write_tables
 
 
 def _row(name, gearbox, time, verdict, loss=None, depth=None, status="ok"):
@@ -90,7 +90,7 @@ def test_a_table_that_is_not_a_batch_table_is_one_line_exit_2(tmp_path, capsys):
 
 
 def test_trend_writes_its_two_files_as_a_set(tmp_path, capsys, monkeypatch):
-    from planetias.scenarios import batch_figures
+    from planetias.scenarios.reports import batch_figures
 
     _table(tmp_path)
     assert main(["trend", str(tmp_path), "-q"]) == 0

@@ -1,4 +1,4 @@
-"""Where the paper's discriminant holds: a map over sun offset x fault size (issue 12).
+"""Where the paper's discriminant holds: a map over sun offset x fault size.
 
 The paper tells a localized sun-tooth fault from sun eccentricity by the kurtosis of the
 reconstructed carrier IAS (Eqs. 18-20, Table 3): it rises for a fault, not for an
@@ -124,7 +124,7 @@ def check_map_axes(offsets_um, faults, balances, models, phase_deg) -> None:
         One line naming the axis and the first bad value, with its range (the scenario
         schema's), or the number of cells and :data:`MAX_CELLS`.
     """
-    from .schema import KEYS, expectation
+    from ..schema import KEYS, expectation
 
     axes = {"offsets": offsets_um, "faults": faults}
     for axis, values in axes.items():

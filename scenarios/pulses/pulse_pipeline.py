@@ -111,7 +111,7 @@ def process_pulses(
     Parameters
     ----------
     recording : Recording
-        From :func:`~planetias.scenarios.recording_io.read_recording`.
+        From :func:`~planetias.scenarios.recordings.recording_io.read_recording`.
     ppr : int
         Pulses per revolution.
     repair : bool
@@ -342,7 +342,7 @@ def read_with_ppr(
     ValueError
         No PPR from any of them, or a file that cannot be read.
     """
-    from .recording_io import read_recording
+    from ..recordings.recording_io import read_recording
 
     recording = read_recording(path, ppr=ppr, channel=channel, clock_hz=clock_hz)
     chosen = recording.ppr if recording.ppr is not None else default_ppr

@@ -1,7 +1,8 @@
 """The encoder recording: rising-edge times of the carrier encoder, validated.
 
 :class:`PulseRecording` is what every reader
-(:func:`planetias.scenarios.recording_io.read_recording`) returns, and the checks here are the
+(:func:`planetias.scenarios.recordings.recording_io.read_recording`) returns, and the checks here
+are the
 ones they share: timestamps finite, non-negative, strictly increasing and within
 :data:`LONGEST_RECORD_S`; tick counts whole; a positive clock and ppr. Every problem is a
 one-line ``ValueError`` naming the source and the place. ``Recording`` is its older name, kept

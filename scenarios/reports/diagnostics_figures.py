@@ -1,7 +1,8 @@
 """IAS figures in the manner of the paper's Figs. 9-12, one panel per condition.
 
 Each function takes a list of panels and returns a :class:`matplotlib.figure.Figure` (write it
-with :func:`planetias.scenarios.figure_io.save_figure`). With several panels they are stacked
+with :func:`planetias.scenarios.reports.figure_io.save_figure`). With several panels they are
+stacked
 and labelled (a), (b), ... as in the paper, whose figures show the four conditions healthy,
 localized fault, eccentricity and both:
 

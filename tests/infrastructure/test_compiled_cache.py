@@ -10,10 +10,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from planetias.model import compiled_cache
-from planetias.model.compiled_cache import CACHE_ENV, cached_integrator
+from planetias.infrastructure import compiled_cache, jit_folder
+from planetias.infrastructure.compiled_cache import CACHE_ENV, cached_integrator
 
-LOGGER = "planetias.model.compiled_cache"
+LOGGER = "planetias.infrastructure.compiled_cache"
 JIT = {
     "reltol": 1e-10,
     "abstol": 1e-10,
@@ -93,7 +93,7 @@ _CHILD = textwrap.dedent(
     import logging, sys
     import casadi as ca, numpy as np
     logging.basicConfig(level=logging.INFO, stream=sys.stdout, format="%(message)s")
-    from planetias.model.compiled_cache import cached_integrator
+    from planetias.infrastructure.compiled_cache import cached_integrator
     x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")
     dae = {"t": t, "x": x, "p": p, "ode": ca.vertcat(x[1], -4.0 * x[0] - p * x[1] + ca.cos(t))}
     f = cached_integrator("osc", "cvodes", dae, 0.0, np.linspace(0.0, 2.0, 9), JIT).function
@@ -102,12 +102,36 @@ _CHILD = textwrap.dedent(
 )
 
 
-def _child(cache_root):
+def _child(cache_root, cwd=None, abrupt=False):
     code = f"JIT = {JIT!r}\n" + _CHILD
+    if abrupt:  # ends without destroying the integrator, as a kill or a crash would
+        code += "sys.stdout.flush()\nimport os\nos._exit(0)\n"
     env = {**os.environ, CACHE_ENV: str(cache_root)}
     return subprocess.Popen(
-        [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True
+        [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True, cwd=cwd
     )
+
+
+def test_builds_and_loads_leave_nothing_in_the_working_directory(tmp_path, monkeypatch):
+    """CasADi writes a JIT build's C, object and library files into the working directory,
+    and an entry rewrites its library where it was built on every load; a process that ends
+    without destroying its integrator leaves them there. A build and a later load, each in
+    a folder of its own and each ending abruptly, leave both folders empty; what they leave
+    in the cache's ``jit/`` folder, ``clear`` deletes."""
+    root = tmp_path / "cache"
+    for step, expected in (("builder", "miss"), ("loader", "hit")):
+        work = tmp_path / step
+        work.mkdir()
+        child = _child(root, cwd=work, abrupt=True)
+        out = child.communicate(timeout=120)[0].splitlines()
+        assert child.returncode == 0 and out[0].startswith(expected), out
+        assert sorted(os.listdir(work)) == []
+    left = [n for n in os.listdir(root / "jit") if jit_folder.JIT_FILE.fullmatch(n)]
+    assert left  # the abrupt ends left their files, here and only here
+    monkeypatch.setenv(CACHE_ENV, str(root))
+    compiled_cache.clear_cache()
+    assert not [n for n in os.listdir(root / "jit") if jit_folder.JIT_FILE.fullmatch(n)]
+    assert os.listdir(root / "compiled") == []
 
 
 def test_fresh_process_hits_and_concurrent_writers_leave_one_whole_entry(tmp_path):
@@ -231,7 +255,7 @@ def test_the_suite_caches_in_its_own_shared_folder_and_children_inherit_it(
     folder = compiled_cache.cache_folder()
     assert folder.parent.parent == shared
     assert not folder.is_relative_to(os.path.expanduser("~/.cache"))
-    code = "from planetias.model.compiled_cache import cache_folder; print(cache_folder())"
+    code = "from planetias.infrastructure.compiled_cache import cache_folder; print(cache_folder())"
     child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert child.stdout.strip() == str(folder)
 
@@ -290,7 +314,7 @@ _EVICTING_CHILD = textwrap.dedent(
     """
     import sys
     import casadi as ca, numpy as np
-    from planetias.model.compiled_cache import cached_integrator
+    from planetias.infrastructure.compiled_cache import cached_integrator
     for round in range(3):
         for k in (int(sys.argv[1]), int(sys.argv[1]) + 1):
             x, p, t = ca.SX.sym("x", 2), ca.SX.sym("p"), ca.SX.sym("t")

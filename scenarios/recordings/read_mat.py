@@ -1,6 +1,6 @@
 """MATLAB ``.mat`` recordings: v5/v7 through ``scipy.io``, v7.3 (HDF5) through h5py.
 
-The variables are what an NPZ archive holds (:mod:`planetias.scenarios.read_arrays`):
+The variables are what an NPZ archive holds (:mod:`planetias.scenarios.recordings.read_arrays`):
 ``pulse_times_s``, or ``ticks`` with ``clock_hz``; or sampled channels (``A``, ``B``, ``Z``,
 any name) with ``sample_rate_hz`` (and ``start_time_s``); optional ``ppr`` and the char array
 ``metadata_json``. Row and column vectors are both 1-D channels.

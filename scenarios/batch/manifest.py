@@ -34,8 +34,8 @@ import datetime
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import one_line
-from .input_files import shown, shown_path
+from ..errors import one_line
+from ..recordings.input_files import shown, shown_path
 
 __all__ = [
     "COLUMNS",
@@ -122,8 +122,8 @@ def items_from_recordings(paths, scenario: str | None, overrides=()) -> list[Bat
 
 def _recording_problem(path: Path) -> str | None:
     """Why ``path`` cannot be a recording (not there, not a regular file, too large), or None."""
-    from .input_files import check_input_file
-    from .recording_io import MAX_RECORDING_BYTES
+    from ..recordings.input_files import check_input_file
+    from ..recordings.recording_io import MAX_RECORDING_BYTES
 
     try:
         check_input_file(path, "recording", MAX_RECORDING_BYTES)
@@ -145,7 +145,7 @@ def check_items(items: list[BatchItem], manifest: str | None = None) -> None:
         ``MANIFEST: row N: what the loader says`` (or the recording's name without a
         manifest), one line.
     """
-    from .loader import load_scenario
+    from ..loader import load_scenario
 
     seen: set[tuple[str, tuple[str, ...]]] = set()
     for item in items:
@@ -207,8 +207,8 @@ def read_manifest(path: str, scenario: str | None = None, overrides=()) -> list[
     ManifestError
         One line: ``FILE: row N, column C: ...``.
     """
-    from .input_files import read_input_text
-    from .overrides import parse_override
+    from ..overrides import parse_override
+    from ..recordings.input_files import read_input_text
 
     manifest = Path(path)
     folder = manifest.parent

@@ -1,7 +1,7 @@
 """The table of a batch: one row per recording, as ``results.csv`` and ``results.parquet``.
 
 A row is flattened from the recording's result document (``results/<name>.json``, written by
-:mod:`.batch_engine`): where it came from, its hashes, the verdict, each estimate with its
+:mod:`.engine`): where it came from, its hashes, the verdict, each estimate with its
 standard deviation and 95 % interval, the adequacy of the selected model, the time taken, and
 the one-line error of a recording that failed. Both files are rewritten atomically whenever a
 recording ends, so at any moment they hold every recording done so far; the CSV needs nothing
@@ -136,7 +136,7 @@ def write_tables(
 
     ``columns`` maps each column to its Arrow type name (default :data:`COLUMNS`).
     """
-    from .atomic import atomic_write_files
+    from ...infrastructure.atomic import atomic_write_files
 
     folder = Path(folder)
     columns = COLUMNS if columns is None else columns
@@ -181,8 +181,8 @@ def read_table(path: str | Path) -> list[dict]:
         UTF-8, a missing column, a cell that is not of its column's type, a time that is
         neither ISO 8601 nor a number, a cell longer than any the batch writes.
     """
-    from .batch_manifest import _check_time
-    from .input_files import read_input_text, shown_path
+    from ..recordings.input_files import read_input_text, shown_path
+    from .manifest import _check_time
 
     shown = shown_path(path)
     text = read_input_text(path, "batch table", MAX_TABLE_BYTES)
@@ -219,7 +219,7 @@ def check_parquet(path: str | Path, rows: list[dict]) -> list[str]:
     not installed)."""
     import importlib.util
 
-    from .input_files import shown_path
+    from ..recordings.input_files import shown_path
 
     path = Path(path)
     if not path.exists() or importlib.util.find_spec("pyarrow") is None:

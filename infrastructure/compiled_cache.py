@@ -30,7 +30,10 @@ finishes compiled).
 
 The folder: ``$PLANETIAS_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/planetias``, else
 ``~/.cache/planetias``; entries live in its ``compiled/`` subfolder and may be deleted at any
-time. Every hit, miss and fallback is logged on the logger ``planetias.model.compiled_cache``
+time. CasADi's own temporary files (the C source, object and library of a build, and
+the library an entry writes when it is loaded) go to its ``jit/`` subfolder, never to the
+working directory (:mod:`.jit_folder`). Every hit, miss and fallback is logged on the logger
+``planetias.infrastructure.compiled_cache``
 (INFO for hits and misses, WARNING when the cache cannot be used and the integrator is
 compiled for this process only).
 
@@ -68,6 +71,7 @@ import casadi as ca
 import numpy as np
 
 from .cache_entries import ENTRY_FORMAT, CacheFolderError, own_entries, own_folder
+from .jit_folder import clear_jit_folder, jit_folder, jit_options, working_in
 
 __all__ = [
     "BACKGROUND_STATES",
@@ -108,7 +112,7 @@ _MIB = 2**20  # [bytes]
 _SUFFIX = ".casadi"
 _TEMP_PREFIX = ".tmp-"
 
-logger = logging.getLogger("planetias.model.compiled_cache")
+logger = logging.getLogger("planetias.infrastructure.compiled_cache")
 
 
 def cache_folder() -> Path:
@@ -233,15 +237,17 @@ def evict(keep: Path | None = None) -> tuple[int, int]:
 
 
 def clear_cache() -> tuple[int, int]:
-    """Delete every entry this program wrote (not the temporary files of writers at work,
-    not any other file): (removed, bytes).
+    """Delete every entry this program wrote, and the JIT's files in the cache's ``jit/``
+    (not the temporary files of writers at work, not any other file): (entries removed,
+    bytes freed).
 
     Raises
     ------
     CacheFolderError
         ``compiled/`` is not the cache's own: nothing deleted.
     """
-    return _remove(own_entries(cache_folder()))
+    removed, freed = _remove(own_entries(cache_folder()))
+    return removed, freed + clear_jit_folder(cache_folder().parent)[1]
 
 
 @functools.cache
@@ -266,6 +272,8 @@ def _compiler_identity(compiler: str) -> str:
 def _key(name: str, plugin: str, dae: dict, t0: float, grid: np.ndarray, options: dict) -> str:
     rhs = ca.Function("dae", [dae["t"], dae["x"], dae["p"]], [dae["ode"]], ["t", "x", "p"], ["ode"])
     compiler = str(options.get("jit_options", {}).get("compiler", "gcc"))
+    options = {**options, "jit_options": dict(options.get("jit_options", {}))}
+    options["jit_options"].pop("directory", None)  # where it builds does not change the binary
     digest = hashlib.sha256()
     for part in (
         _FORMAT,
@@ -309,7 +317,8 @@ def _read(path: Path):
         logger.warning("corrupt entry %s (checksum does not match): rebuilding it", path)
         return None
     try:
-        function = ca.Function.deserialize(payload.decode())
+        with working_in(jit_folder(path.parent.parent)):  # its library is written on loading
+            function = ca.Function.deserialize(payload.decode())
     except (RuntimeError, UnicodeDecodeError) as error:
         logger.warning("unreadable entry %s (%s): rebuilding it", path, error)
         return None
@@ -396,7 +405,8 @@ def _background_main(spec_path: str) -> None:
         dae = {"t": t, "x": x, "p": p, "ode": rhs(t, x, p)}
         options = {**spec["options"], "jit_serialize": "embed"}
         grid = np.array(spec["grid"])
-        function = ca.integrator(spec["name"], spec["plugin"], dae, spec["t0"], grid, options)
+        with working_in(Path(options["jit_options"]["directory"])):
+            function = ca.integrator(spec["name"], spec["plugin"], dae, spec["t0"], grid, options)
         _write(Path(spec["entry"]), function)
     finally:
         for leftover in (spec_path, spec["marker"]):
@@ -468,6 +478,8 @@ def cached_integrator(
     """
     if not options.get("jit"):
         return CachedIntegrator(ca.integrator(name, plugin, dae, t0, grid, options))
+    folder = jit_folder(cache_folder().parent)
+    options = jit_options(options, folder)
     key = _key(name, plugin, dae, t0, grid, options)
     path = entry_path(name, key)
     start = time.perf_counter()
@@ -484,7 +496,8 @@ def cached_integrator(
         )
         interpreted = {k: v for k, v in options.items() if k not in _JIT_OPTIONS}
         return CachedIntegrator(ca.integrator(name, plugin, dae, t0, grid, interpreted), path)
-    function = ca.integrator(name, plugin, dae, t0, grid, {**options, "jit_serialize": "embed"})
+    with working_in(folder):
+        function = ca.integrator(name, plugin, dae, t0, grid, {**options, "jit_serialize": "embed"})
     compiled = time.perf_counter() - start
     try:
         _write(path, function)

@@ -9,7 +9,7 @@ end:
 * its result document goes to ``OUT/results/<name>.json`` (atomically: written to a temporary
   file in the folder and moved over the old one),
 * ``OUT/results.csv`` and ``OUT/results.parquet`` are rewritten with every result so far
-  (:mod:`.batch_table`),
+  (:mod:`.table`),
 * a line on stderr says how many are done, how many failed, and the time left.
 
 So a crash or a kill loses only the tasks then running. A rerun reads the result documents
@@ -217,8 +217,8 @@ class _Ledger:
 
     def keep(self, doc: dict) -> None:
         """Store a finished task's document, rewrite the tables, say so."""
-        from .atomic import atomic_write_json
-        from .jsondata import jsonable
+        from ...infrastructure.atomic import atomic_write_json
+        from ..jsondata import jsonable
 
         doc = jsonable(doc)
         self.docs[doc["name"]] = doc
@@ -229,7 +229,7 @@ class _Ledger:
         self.say(doc)
 
     def write_tables(self) -> None:
-        from .batch_table import COLUMNS, row_from_document, write_tables
+        from .table import COLUMNS, row_from_document, write_tables
 
         row, columns = self.row or (row_from_document, COLUMNS)
         rows = [row(self.docs[t.name]) for t in self.tasks if t.name in self.docs]
@@ -304,7 +304,7 @@ def run_tasks(
         What the progress lines call the run.
     table : (callable, dict), optional
         ``(row_from_document, columns)`` of the results table (default: the batch's,
-        :mod:`.batch_table`).
+        :mod:`.table`).
 
     Returns
     -------

@@ -115,7 +115,7 @@ def batch_figure(rows: list[dict]):
 
 def trend_figure(trends: dict):
     """Each gearbox's estimates over time (``trend.png``); ``trends`` from
-    :func:`~.batch_trend.gearbox_trends`.
+    :func:`~planetias.scenarios.batch.trend.gearbox_trends`.
 
     Returns
     -------

@@ -42,7 +42,7 @@ def simulate_scenario(
     ``label`` (default the scenario's name) starts each progress line, e.g. ``condition 2/4,
     paper/sun_fault``.
     """
-    from .progress import step
+    from ...infrastructure.progress import step
 
     label = scenario.name if label is None else label
     start = time.perf_counter()

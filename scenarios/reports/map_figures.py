@@ -1,4 +1,4 @@
-"""Heat maps of :func:`planetias.scenarios.discriminant_map.discriminant_map` (issue 12).
+"""Heat maps of :func:`planetias.scenarios.reports.discriminant_map.discriminant_map`.
 
 One figure per torque balance and eccentricity model: the reconstructed kurtosis over sun
 offset x fault size, each cell marked right or wrong for the paper's rule. matplotlib is

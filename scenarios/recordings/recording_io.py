@@ -2,29 +2,31 @@
 
 A recording is the list of the carrier encoder's rising-edge times, in seconds or as counter
 ticks with the counter's clock (the paper's FPGA, Section 6), and optionally the encoder's
-pulses per revolution (:class:`~planetias.scenarios.recording.Recording`).
+pulses per revolution (:class:`~planetias.scenarios.recordings.recording.Recording`).
 :func:`read_recording` recognises the format from the file's content, not its suffix, and
 hands it to its reader:
 
 =========================  ===============================================================
-CSV text                   :mod:`~planetias.scenarios.read_text` (one column, or columns)
-NPZ (zip), HDF5            :mod:`~planetias.scenarios.read_arrays`
-MATLAB v5/v7, v7.3         :mod:`~planetias.scenarios.read_mat`
-NI TDMS                    :mod:`~planetias.scenarios.read_tdms`
-WAV                        :mod:`~planetias.scenarios.read_wav`
+CSV text                   :mod:`~planetias.scenarios.recordings.read_text` (one column, or columns)
+NPZ (zip), HDF5            :mod:`~planetias.scenarios.recordings.read_arrays`
+MATLAB v5/v7, v7.3         :mod:`~planetias.scenarios.recordings.read_mat`
+NI TDMS                    :mod:`~planetias.scenarios.recordings.read_tdms`
+WAV                        :mod:`~planetias.scenarios.recordings.read_wav`
 =========================  ===============================================================
 
 Each file may hold edge times, counter ticks or sampled channels of a DAQ (the encoder's TTL or
 analog A/B/Z signals, whose edges are found at sub-sample resolution);
-:mod:`~planetias.scenarios.read_channels` says how a channel is chosen (``--channel``) and
+:mod:`~planetias.scenarios.recordings.read_channels` says how a channel is chosen (``--channel``)
+and
 read. Every problem is a ``ValueError`` of one line naming the file, the channel and the line,
 index or sample: an empty, truncated or undecodable file, a non-numeric value, NaN, a negative
 or non-increasing timestamp, ticks without a clock, a channel that is not there.
 
-HDF5, MATLAB and TDMS files are read in a forked child (:mod:`~planetias.scenarios.reader_guard`):
+HDF5, MATLAB and TDMS files are read in a forked child
+(:mod:`~planetias.scenarios.recordings.reader_guard`):
 their libraries crashed or looped on damaged files, which becomes a one-line refusal.
 
-Writing (:func:`recording_bytes`, :mod:`~planetias.scenarios.write_formats`) covers every
+Writing (:func:`recording_bytes`, :mod:`~planetias.scenarios.recordings.write_formats`) covers every
 format in edge times or ticks, and the sampled forms in every format but one-column CSV.
 
 :func:`simulated_recording` turns ideal edge times (a simulation's
@@ -76,7 +78,7 @@ def read_recording(
         two must agree; the recording's ``ppr`` is whichever is known.
     channel : str or int, optional
         ``--channel NAME|INDEX`` (or ``A,B[,Z]``): which channel of the file
-        (:mod:`~planetias.scenarios.read_channels`); names are matched without regard to
+        (:mod:`~planetias.scenarios.recordings.read_channels`); names are matched without regard to
         case, an int is an index.
     clock_hz : float, optional
         The counter's clock [Hz] (``--clock-hz``) of a file of ticks that does not say it;
@@ -162,7 +164,7 @@ def write_recording(path, recording: Recording, fmt: str | None = None) -> Path:
     Path
         The file written; on any error (Ctrl-C included) it is untouched.
     """
-    from .atomic import atomic_write_bytes
+    from ...infrastructure.atomic import atomic_write_bytes
 
     data = recording_bytes(recording, fmt or format_of(path))
     return atomic_write_bytes(path, data)

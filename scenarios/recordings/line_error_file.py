@@ -1,6 +1,6 @@
 """The encoder's line errors from a file (``encoder.line_error_file``).
 
-A calibration (issue 15's ``encoder-calibrate``) or a manufacturer's sheet gives the angular
+A calibration (``planetias encoder-calibrate``) or a manufacturer's sheet gives the angular
 error of each line of the disc [rad]; ``planetias record`` then lays exactly that pattern on
 the simulated edges instead of drawing one. Two layouts: JSON with a ``line_errors_rad`` list
 (other keys, such as standard deviations and the method, are ignored here), or text with one

@@ -4,7 +4,7 @@ Each ``figure_*`` function takes numpy curves and returns a
 :class:`matplotlib.figure.Figure` (the single-panel ones draw into a given ``ax`` instead);
 :func:`stiffness_figures` computes the curves of a gear set from the model room and returns
 all five by file name. Nothing here saves a file or selects a backend: write them with
-:func:`planetias.scenarios.figure_io.save_figure`. matplotlib is imported only when drawing.
+:func:`planetias.scenarios.reports.figure_io.save_figure`. matplotlib is imported only when drawing.
 """
 
 from __future__ import annotations

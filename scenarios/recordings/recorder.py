@@ -116,8 +116,8 @@ def record_scenario(
     """
     from planetias.model.encoder_edges import FIRST_EDGE_LINE
 
+    from ...infrastructure.progress import step
     from .line_error_file import load_line_errors
-    from .progress import step
     from .recording_checks import gearset_metadata
     from .recording_io import simulated_recording
     from .write_formats import sampled_form
@@ -188,7 +188,7 @@ def simulated_edges(scenario, quiet: bool = True):
     from planetias.model.dynamics import PlanetaryModel
     from planetias.model.encoder_edges import ideal_edge_times
 
-    from .progress import step
+    from ...infrastructure.progress import step
 
     with step("building the model", quiet=quiet):
         model = PlanetaryModel(scenario.parameters)
@@ -222,7 +222,7 @@ def truth_document(
     from planetias import __version__
     from planetias.model.encoder_edges import FIRST_EDGE_LINE
 
-    from .pulse_pipeline import scenario_orders
+    from ..pulses.pulse_pipeline import scenario_orders
 
     p = scenario.parameters
     ecc = p.condition.sun_eccentricity

@@ -13,8 +13,8 @@ from __future__ import annotations
 import itertools
 import re
 
-from .errors import one_line
-from .input_files import shown
+from ..errors import one_line
+from ..recordings.input_files import shown
 
 __all__ = ["GridError", "check_grid_values", "grid_points", "parse_grid", "point_name"]
 
@@ -41,7 +41,7 @@ def parse_grid(text: str) -> tuple[str, list[str]]:
     GridError
         No ``=``, an empty value, a value repeated, or a key or value ``--set`` refuses.
     """
-    from .overrides import parse_override
+    from ..overrides import parse_override
 
     key, equals, values = text.partition("=")
     key = key.strip()
@@ -107,7 +107,7 @@ def check_grid_values(
     GridError
         ``--grid KEY=...: VALUE: what the loader says`` (one line).
     """
-    from .loader import load_scenario
+    from ..loader import load_scenario
 
     base = tuple(overrides)
     for key, values in grids:

@@ -80,7 +80,7 @@ def apply_encoder_calibration(
     """
     from planetias.diagnostics.line_calibration import corrected_edge_times, pattern_correlation
 
-    from .encoder_calibration_file import read_encoder_calibration
+    from ..recordings.encoder_calibration_file import read_encoder_calibration
 
     calibration = read_encoder_calibration(path)
     if calibration.ppr != ppr:

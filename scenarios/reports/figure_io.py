@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .atomic import atomic_write_bytes
+from ...infrastructure.atomic import atomic_write_bytes
 
 __all__ = ["figure_bytes", "new_figure", "panels", "save_figure"]
 

@@ -13,7 +13,8 @@
 
 Each returns a :class:`matplotlib.figure.Figure` (the single-panel ones draw into a given
 ``ax`` instead); none saves or selects a backend (write with
-:func:`planetias.scenarios.figure_io.save_figure`). matplotlib is imported only when drawing.
+:func:`planetias.scenarios.reports.figure_io.save_figure`). matplotlib is imported only when
+drawing.
 """
 
 from __future__ import annotations

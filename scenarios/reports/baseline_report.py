@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .input_files import check_input_file, shown_path
+from ..recordings.input_files import check_input_file, shown_path
 
 __all__ = ["FORMAT", "VERSION", "read_baseline_report"]
 

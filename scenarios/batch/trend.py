@@ -1,7 +1,7 @@
 """Each gearbox's history in a batch table: its estimates over time, and the changes that count.
 
-The rows of a ``results.csv`` (:mod:`.batch_table`) are grouped by gearbox and ordered by
-their time (:func:`~.batch_manifest.time_value`; rows without a time keep the table's order
+The rows of a ``results.csv`` (:mod:`.table`) are grouped by gearbox and ordered by
+their time (:func:`~.manifest.time_value`; rows without a time keep the table's order
 after those with one). For the tooth stiffness loss and the eccentricity depth, every
 recording is compared with the gearbox's first recording that has that estimate, its
 *baseline*: a change is flagged when the two 95 % intervals do not overlap, i.e. when the
@@ -19,7 +19,7 @@ from __future__ import annotations
 import csv
 import io
 
-from .batch_manifest import time_value
+from .manifest import time_value
 
 __all__ = ["TREND_QUANTITIES", "gearbox_trends", "trend_changes", "trend_csv"]
 

@@ -10,7 +10,7 @@ Columns
     named like ``time_s`` or ``ticks`` hold edge times or counter values; with a
     ``# sample_rate_hz=...`` comment, or a time column beside the others, the other columns
     are sampled channels of a DAQ (``A``, ``B``, ``Z``, or any name). ``--channel`` picks one
-    (:mod:`planetias.scenarios.read_channels`).
+    (:mod:`planetias.scenarios.recordings.read_channels`).
 
 A text file cut in the middle of its last line is caught when that line has no newline and is
 shorter than each of the 20 lines before it (fixed-point and integer columns never shorten);

@@ -109,7 +109,7 @@ def predicted_gear_response(
     from planetias.model.parameter_vector import PARAMETER_INDEX
     from planetias.model.simulation import Simulator
 
-    from .progress import step
+    from ...infrastructure.progress import step
 
     if not (math.isfinite(load) and load >= 0):
         raise ValueError(f"load={load!r} must be a number >= 0 [N m]")
