@@ -111,9 +111,8 @@ def diagnose(
                 "ring": orders.ring_fault,
             },
         )
-        g = scenario.gearset
         check = None
-        if speed.size / spr * g.ring_teeth / g.sun_teeth >= 4.0:
+        if speed.size / spr * orders.sun_relative >= 4.0:  # four sun revolutions
             check = check_orders(speed, scenario, spr)
     document = diagnosis_document(scenario, processed, carrier, speed, spr, check, notes)
     return Diagnosis(document["verdict"], document, carrier, angle, speed, orders, processed)

@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from .inputs import characteristic_orders
+
 __all__ = [
     "ECCENTRICITY_SIZES",
     "SPEED_TOLERANCE",
@@ -51,8 +53,7 @@ def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, not
 
     a, v = carrier.analysis, carrier.verdict
     mean_speed = float(speed.mean())
-    g = scenario.gearset
-    expected = scenario.parameters.operating.input_speed / (1.0 + g.ring_teeth / g.sun_teeth)
+    expected = scenario.parameters.operating.input_speed / characteristic_orders(scenario).sun
     caveats = [] if processed is None else list(processed.warnings)
     if abs(mean_speed / expected - 1) > SPEED_TOLERANCE:
         off = 100 * (mean_speed / expected - 1)

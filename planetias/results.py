@@ -341,9 +341,12 @@ class Comparison:
         """Each balance's carrier IAS over ``periods`` abnormal periods; ``ax``: None, a
         Figure or an Axes."""
         figure, ax = _axes_figure(ax)
+        from planetias.model.orders import characteristic_orders
+
         g = self.scenario.parameters.gearset
         spr = self.scenario.simulation.samples_per_revolution
-        abnormal = g.planets * g.ring_teeth / g.sun_teeth
+        orders = characteristic_orders(g.sun_teeth, g.planet_teeth, g.ring_teeth, g.planets)
+        abnormal = orders.sun_fault
         count = max(2, round(periods * spr / abnormal))
         drawn = 0
         for v in self.variants:
