@@ -2,7 +2,7 @@
 
 Each candidate is fitted to the same record. The residuals are in units of their own standard
 deviation, known before any fit: the noise measured from the period scatter and the
-prediction's numerical floor (:class:`~.periodic_fit.PeriodicResiduals`). The log-likelihood
+prediction's numerical floor (:class:`~.fit.PeriodicResiduals`). The log-likelihood
 is then ``-chi2/2`` up to a constant common to every candidate (``chi2`` the candidate's sum
 of squared scaled residuals), and
 

@@ -103,7 +103,7 @@ class Scenario:
         Parameters
         ----------
         overrides : mapping, iterable of str or str, optional
-            ``{"dotted.key": value}`` or ``"KEY=VALUE"`` items (:func:`.override_texts`).
+            ``{"dotted.key": value}`` or ``"KEY=VALUE"`` items (:func:`.overrides.override_texts`).
         **keywords
             More, the dots spelled ``__`` (``operating__load_torque_Nm=50``).
 

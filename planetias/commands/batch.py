@@ -1,6 +1,6 @@
 """``planetias batch REC... | --manifest FILE.csv --scenario S --out DIR``: many recordings.
 
-Each recording is diagnosed and identified as one task on Dask (:mod:`.batch_task`,
+Each recording is diagnosed and identified as one task on Dask (:mod:`planetias.batch_task`,
 :mod:`planetias.scenarios.batch.engine`): a local cluster of ``--workers`` processes, or the
 workers of the
 scheduler at ``--scheduler ADDRESS`` (they must see the recordings at the same paths).

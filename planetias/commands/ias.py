@@ -91,7 +91,8 @@ def _protect_orders(args, ppr: int) -> tuple[list[float], Any]:
 
 
 def noise_report(processed: ProcessedPulses, protect_orders, quiet: bool, full: bool = False):
-    """The IAS noise by kind of a processed recording (:func:`~.pulse_pipeline.noise_of`),
+    """The IAS noise by kind of a processed recording
+    (:func:`~planetias.scenarios.pulses.pulse_pipeline.noise_of`),
     said on stderr unless quiet: as a dict (the ``NoiseByKind`` itself with ``full``); None
     for fewer than two revolutions."""
     noise = noise_of(processed, protect_orders)

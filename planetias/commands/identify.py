@@ -11,7 +11,8 @@ IAS cannot tell. With ``--out DIR``: ``identification.json`` and the figures ``f
 
 Before any fit the recording is checked against the scenario: tooth counts in its own
 metadata, and its sharp lines against the scenario's comb of gear orders
-(:mod:`.recording_checks`). After the fits, the best candidate's residual is tested against
+(:mod:`planetias.scenarios.recordings.recording_checks`). After the fits, the best candidate's
+residual is tested against
 the recording's noise: when even it does not explain the recording the verdict is
 ``inconclusive`` (exit 0), with what to check, and its numbers are its last iterate.
 

@@ -1,7 +1,9 @@
 """``planetias sweep SCENARIO --grid KEY=V1,V2,... [--grid ...] --out DIR``: a grid of runs.
 
-Every point of the grids (:mod:`.sweep_grid`) is simulated like ``planetias record`` and
-diagnosed like ``planetias diagnose`` (:mod:`.sweep_task`), one Dask task each, on the batch
+Every point of the grids
+(:mod:`planetias.scenarios.batch.sweep_grid`) is simulated like ``planetias record`` and
+diagnosed like ``planetias diagnose``
+(:mod:`planetias.sweep_task`), one Dask task each, on the batch
 engine (:mod:`planetias.scenarios.batch.engine`): ``DIR/results/<point>.json``, ``DIR/results.csv``
 and
 ``DIR/results.parquet`` as each point ends, ``DIR/sweep.png`` at the end (one or two keys);

@@ -75,7 +75,8 @@ def apply_encoder_calibration(
     Raises
     ------
     ValueError
-        A bad calibration file (:func:`.encoder_calibration_file.read_encoder_calibration`),
+        A bad calibration file
+        (:func:`~planetias.scenarios.recordings.encoder_calibration_file.read_encoder_calibration`),
         or one of an encoder with another PPR than the recording's (naming both).
     """
     from planetias.diagnostics.line_calibration import corrected_edge_times, pattern_correlation

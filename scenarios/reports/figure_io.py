@@ -118,7 +118,8 @@ def save_figure(figure: Any, path: str | os.PathLike[str]) -> Path:
 
 def figure_bytes(figure: Any, kind: str = "png") -> bytes:
     """``figure`` rendered in memory in format ``kind`` (at its own dpi), and closed: for a
-    file written with others as a set (:func:`~.atomic.atomic_write_files`)."""
+    file written with others as a set
+    (:func:`~planetias.infrastructure.atomic.atomic_write_files`)."""
     buffer = io.BytesIO()
     try:
         figure.savefig(buffer, format=kind.lower())
