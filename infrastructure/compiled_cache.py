@@ -71,7 +71,7 @@ import casadi as ca
 import numpy as np
 
 from .cache_entries import ENTRY_FORMAT, CacheFolderError, own_entries, own_folder
-from .jit_folder import clear_jit_folder, jit_folder, jit_options, working_in
+from .jit_folder import STALE_AFTER, clear_jit_folder, jit_folder, jit_options, working_in
 
 __all__ = [
     "BACKGROUND_STATES",
@@ -226,6 +226,7 @@ def evict(keep: Path | None = None) -> tuple[int, int]:
             doomed.append(entry)
             excess -= entry[1]
     removed, freed = _remove(doomed)
+    clear_jit_folder(cache_folder().parent, older_than=STALE_AFTER)  # a kill's leftovers
     if removed:
         logger.info(
             "evicted %d entries (%.3g MiB) to stay under %.3g MiB",

@@ -14,7 +14,9 @@ and an entry built in a folder since deleted made that folder again when it was 
 So every JIT build and every load of a cache entry runs with CasADi's ``jit_options
 directory`` set to ``<cache root>/jit/`` *and* the working directory there (with a directory
 given, CasADi still reserves the C source's temporary name in the working directory and never
-removes it). What is left in ``jit/`` is the cache's: ``planetias cache clear`` deletes it.
+removes it). What is left in ``jit/`` is the cache's: ``planetias cache clear`` deletes it,
+and every eviction deletes what was not written for :data:`STALE_AFTER` (a library is
+rewritten on every load, so one that old is loaded already or orphaned).
 The folder follows the cache root's rules (:func:`.cache_entries.own_folder`: not a link, not
 resolving elsewhere); when it cannot be used, a private folder under the system's temporary
 directory is used for this process.
@@ -28,15 +30,19 @@ import os
 import re
 import tempfile
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
 from .cache_entries import CacheFolderError, own_folder
 
-__all__ = ["JIT_FILE", "clear_jit_folder", "jit_folder", "jit_options", "working_in"]
+__all__ = ["JIT_FILE", "STALE_AFTER", "clear_jit_folder", "jit_folder", "jit_options", "working_in"]
 
 #: Names of the files CasADi's JIT writes (source, object, library), the only ones cleared.
 JIT_FILE = re.compile(r"(jit_tmp|tmp_casadi_compiler_shell)[A-Za-z0-9_]*\.(c|o|so|dylib|dll)")
+
+#: Age after which an eviction deletes a JIT file [s].
+STALE_AFTER = 3600.0
 
 _CHDIR = threading.Lock()  # the working directory is the process's: one build at a time
 _PRIVATE: list[Path] = []  # this process's fallback folder, made once
@@ -81,9 +87,18 @@ def working_in(folder: Path) -> Iterator[None]:
             os.chdir(old)
 
 
-def clear_jit_folder(root: Path) -> tuple[int, int]:
+def clear_jit_folder(root: Path, older_than: float | None = None) -> tuple[int, int]:
     """Delete the JIT's files in ``root/jit`` (regular files of :data:`JIT_FILE`'s names
-    only): ``(removed, bytes)``. A library a running process has loaded stays mapped in it."""
+    only): ``(removed, bytes)``. A library a running process has loaded stays mapped in it.
+
+    Parameters
+    ----------
+    root : Path
+        The cache root.
+    older_than : float, optional
+        Only files not written for this long [s] (a load rewrites its library, so a file
+        that old is loaded already or left by a process that ended); None: every one.
+    """
     folder = root / "jit"
     try:
         own_folder(folder)
@@ -95,7 +110,10 @@ def clear_jit_folder(root: Path) -> tuple[int, int]:
         if not JIT_FILE.fullmatch(item.name) or not item.is_file(follow_symlinks=False):
             continue
         try:
-            size = item.stat(follow_symlinks=False).st_size
+            info = item.stat(follow_symlinks=False)
+            if older_than is not None and time.time() - info.st_mtime < older_than:
+                continue
+            size = info.st_size
             os.unlink(item.path)
         except OSError:
             continue

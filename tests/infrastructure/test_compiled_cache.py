@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 
 import casadi as ca
 import numpy as np
@@ -343,3 +344,20 @@ def test_processes_evicting_each_others_entries_only_miss(tmp_path):
             expected = _interpreted(_oscillator(float(k)))[0, -1]
             assert float(value) == pytest.approx(expected, rel=1e-7, abs=1e-9)
     assert len(list((root / "compiled").glob("*.casadi"))) <= 3  # one per last writer
+
+
+def test_eviction_deletes_only_stale_jit_files(tmp_path, monkeypatch):
+    """A kill leaves a build's or a load's files in ``jit/``; an eviction deletes those not
+    written for an hour (a load rewrites its library), never a fresh one, never another file."""
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    folder = tmp_path / "jit"
+    folder.mkdir()
+    stale, fresh = folder / "tmp_casadi_compiler_shellAb12Cd.so", folder / "jit_tmpXy34Zw.c"
+    other = folder / "notes.so.txt"
+    for path in (stale, fresh, other):
+        path.write_bytes(b"x" * 100)
+    old = time.time() - jit_folder.STALE_AFTER - 60
+    for path in (stale, other):
+        os.utime(path, (old, old))
+    compiled_cache.evict()
+    assert not stale.exists() and fresh.exists() and other.exists()
