@@ -20,7 +20,8 @@ recordings are judged against it.
 Imports model, diagnostics, casadi, numpy and scipy; never matplotlib or the scenarios room.
 """
 
-from .baseline import BaselineFitter, BaselineRecord, BaselineSettings
+from .baseline import BaselineFitter
+from .baseline_inputs import BaselineRecord, BaselineSettings
 from .baseline_result import BaselineResult
 from .candidates import CANDIDATES, Candidate
 from .data import (
