@@ -10,8 +10,9 @@ stiffness factor, each carried as the logarithm of its ratio to the scenario's v
 Which values it fits is decided by the recordings (:func:`select_identifiable`): at the
 current estimate, the information each candidate carries beyond the operating points is
 ranked by a column-pivoted QR of the weighted Jacobian, and a candidate is fitted only if,
-with it, every fitted value is told to :attr:`.baseline_inputs.BaselineSettings.identified_std` (relative
-standard deviation) or better; the others stay at the scenario's value and the report says
+with it, every fitted value is told to
+:attr:`.baseline_inputs.BaselineSettings.identified_std` (relative standard deviation) or
+better; the others stay at the scenario's value and the report says
 why. Selection and fit alternate until the set no longer changes.
 
 Every derivative is exact (:mod:`.prediction`, :meth:`planetias.model.affine_form.AffineForm.
