@@ -38,8 +38,9 @@ from .cache_entries import CacheFolderError, own_folder
 
 __all__ = ["JIT_FILE", "STALE_AFTER", "clear_jit_folder", "jit_folder", "jit_options", "working_in"]
 
-#: Names of the files CasADi's JIT writes (source, object, library), the only ones cleared.
-JIT_FILE = re.compile(r"(jit_tmp|tmp_casadi_compiler_shell)[A-Za-z0-9_]*\.(c|o|so|dylib|dll)")
+#: Names of the files CasADi's JIT writes (source, object, library: its prefix and mkstemp's six
+#: characters), the only ones cleared.
+JIT_FILE = re.compile(r"(jit_tmp|tmp_casadi_compiler_shell)[A-Za-z0-9]{6}\.(c|o|so|dylib|dll)")
 
 #: Age after which an eviction deletes a JIT file [s].
 STALE_AFTER = 3600.0
@@ -51,9 +52,13 @@ logger = logging.getLogger("planetias.infrastructure.compiled_cache")
 
 
 def jit_folder(root: Path) -> Path:
-    """The folder JIT builds write into [path]: ``root/jit``, made if missing; a private
-    temporary folder for this process when that one cannot be used (logged once)."""
-    folder = root / "jit"
+    """The folder JIT builds write into [absolute path]: ``root/jit``, made if missing; a
+    private temporary folder for this process when that one cannot be used (logged once).
+
+    Absolute, because CasADi resolves its ``directory`` option against the working directory,
+    which :func:`working_in` moves into the folder (a relative ``$PLANETIAS_CACHE_DIR`` put
+    the files in ``jit/<root>/jit/``)."""
+    folder = Path(os.path.abspath(root)) / "jit"
     try:
         folder.mkdir(parents=True, exist_ok=True)
         own_folder(folder)
@@ -77,14 +82,20 @@ def jit_options(options: dict, folder: Path) -> dict:
 @contextlib.contextmanager
 def working_in(folder: Path) -> Iterator[None]:
     """Run the block with ``folder`` as the working directory (one block at a time in this
-    process), and the old one back after, also on an exception."""
+    process), and the old one back after, also on an exception (a working directory that was
+    deleted meanwhile cannot be gone back to: the process stays in ``folder``)."""
     with _CHDIR:
-        old = os.getcwd()
+        try:
+            old = os.getcwd()
+        except FileNotFoundError:
+            old = None
         os.chdir(folder)
         try:
             yield
         finally:
-            os.chdir(old)
+            if old is not None:
+                with contextlib.suppress(OSError):
+                    os.chdir(old)
 
 
 def clear_jit_folder(root: Path, older_than: float | None = None) -> tuple[int, int]:

@@ -159,10 +159,9 @@ class Simulator:
     def take_background_builds(self) -> None:
         """Use the integrators compiled in the background since they were built interpreted
         (:meth:`~planetias.infrastructure.compiled_cache.CachedIntegrator.refreshed`). Call it
-        between fits, never
-        within one: the compiled and interpreted integrators agree only to their tolerances,
-        and a Gauss-Newton fit whose cost changed integrator mid-way stalled ("no step lowers
-        the cost", measured on a multiple-shooting identification)."""
+        between fits, never within one: the compiled and interpreted integrators agree only to
+        their tolerances, and a Gauss-Newton fit whose cost changed integrator mid-way stalled
+        ("no step lowers the cost", measured on a multiple-shooting identification)."""
         for key, entry in self._cache.items():
             if entry.pending is not None:
                 self._cache[key] = entry.refreshed()

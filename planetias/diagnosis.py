@@ -114,5 +114,5 @@ def diagnose(
         check = None
         if speed.size / spr * orders.sun_relative >= 4.0:  # four sun revolutions
             check = check_orders(speed, scenario, spr)
-    document = diagnosis_document(scenario, processed, carrier, speed, spr, check, notes)
+    document = diagnosis_document(scenario, orders, processed, carrier, speed, spr, check, notes)
     return Diagnosis(document["verdict"], document, carrier, angle, speed, orders, processed)

@@ -6,8 +6,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .inputs import characteristic_orders
-
 __all__ = [
     "ECCENTRICITY_SIZES",
     "SPEED_TOLERANCE",
@@ -31,12 +29,14 @@ def _finite(value):
     return float(value) if math.isfinite(value) else None
 
 
-def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, notes) -> dict:
+def diagnosis_document(scenario, orders, processed, carrier, speed, ppr: int, check, notes) -> dict:
     """What ``planetias diagnose`` reports (plain JSON data).
 
     Parameters
     ----------
     scenario : Scenario
+    orders : CharacteristicOrders
+        The gear set's orders [cycles/carrier revolution].
     processed : ProcessedPulses or None
         The pulse train (None when IAS samples were given).
     carrier : CarrierDiagnosis
@@ -53,7 +53,7 @@ def diagnosis_document(scenario, processed, carrier, speed, ppr: int, check, not
 
     a, v = carrier.analysis, carrier.verdict
     mean_speed = float(speed.mean())
-    expected = scenario.parameters.operating.input_speed / characteristic_orders(scenario).sun
+    expected = scenario.parameters.operating.input_speed / orders.sun  # carrier speed
     caveats = [] if processed is None else list(processed.warnings)
     if abs(mean_speed / expected - 1) > SPEED_TOLERANCE:
         off = 100 * (mean_speed / expected - 1)

@@ -361,3 +361,17 @@ def test_eviction_deletes_only_stale_jit_files(tmp_path, monkeypatch):
         os.utime(path, (old, old))
     compiled_cache.evict()
     assert not stale.exists() and fresh.exists() and other.exists()
+
+
+def test_a_relative_cache_folder_builds_and_loads(tmp_path, monkeypatch, caplog):
+    """``PLANETIAS_CACHE_DIR=.cache`` (relative): the JIT's folder is given to CasADi as an
+    absolute path, so the build inside it and a later load find their files."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(CACHE_ENV, "relative-cache")
+    first, log1 = _build(caplog, _oscillator())
+    second, log2 = _build(caplog, _oscillator())
+    assert log1[0].startswith("miss") and log2[0].startswith("hit"), (log1, log2)
+    np.testing.assert_array_equal(first, second)
+    assert sorted(os.listdir(tmp_path)) == ["relative-cache"]
+    jit = tmp_path / "relative-cache" / "jit"
+    assert jit.is_dir() and not [p for p in jit.rglob("*") if p.is_dir()]  # not jit/.../jit
