@@ -35,22 +35,39 @@ from .fit import PeriodicResiduals, solve
 from .result import CandidateFit
 from .starts import eccentricity_seeds, offset_seeds, tooth_scores
 from .uncertainty import CHI2_1_95, Z95, correlation, covariance, depth_and_phase
-from .unknowns import EstimationProblem
+from .unknowns import FAULT_LOSSES, EstimationProblem
 
-__all__ = ["CANDIDATES", "Candidate", "Ladder", "Start", "candidate_fit"]
+__all__ = ["CANDIDATES", "RING_CANDIDATES", "Candidate", "Ladder", "Start", "candidate_fit"]
 
 
 @dataclass(frozen=True)
 class Candidate:
-    """One candidate model: which condition it holds."""
+    """One candidate model: which condition it holds.
+
+    Attributes
+    ----------
+    name : str
+    fault, eccentricity : bool
+        Whether it holds a tooth fault, an eccentricity.
+    gear : {'sun', 'ring'}
+        The faulty tooth's gear (:data:`.unknowns.FAULT_LOSSES`).
+    verdict : str
+        The verdict it stands for (its name for the sun's candidates).
+    """
 
     name: str
     fault: bool
     eccentricity: bool
+    gear: str = "sun"
+    verdict: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.verdict:
+            object.__setattr__(self, "verdict", self.name)
 
     def unknowns(self, mechanism, nuisance) -> tuple:
         """Its unknowns: the condition's, then the nuisance ones."""
-        fault = ("stiffness_loss",) if self.fault else ()
+        fault = (FAULT_LOSSES[self.gear],) if self.fault else ()
         ecc = tuple(mechanism.unknowns) if self.eccentricity else ()
         return (*fault, *ecc, *nuisance)
 
@@ -63,7 +80,13 @@ CANDIDATES = (
 )
 """The candidate models, in the order they are fitted."""
 
-_BY_NAME = {c.name: c for c in CANDIDATES}
+RING_CANDIDATES = (
+    Candidate("ring fault", True, False, "ring", "localized fault"),
+    Candidate("ring fault and eccentricity", True, True, "ring", "both"),
+)
+"""A ring tooth's fault, alone and beside an eccentricity (:mod:`.ring_candidates`)."""
+
+_BY_NAME = {c.name: c for c in (*CANDIDATES, *RING_CANDIDATES)}
 
 
 @dataclass(frozen=True)
@@ -373,9 +396,10 @@ def _resolved(fit: CandidateFit, mech) -> set:
     out = set()
     if not fit.converged or fit.covariance is None:
         return out
-    std = fit.std.get("stiffness_loss", math.inf)
-    if "stiffness_loss" in fit.unknowns and math.isfinite(std):
-        if fit.values["stiffness_loss"] > Z95 * std:
+    loss = _loss_of(fit.unknowns)
+    std = fit.std.get(loss, math.inf)
+    if loss is not None and math.isfinite(std):
+        if fit.values[loss] > Z95 * std:
             out.add("fault")
     if mech.unknowns[0] in fit.unknowns:
         i, j = (fit.unknowns.index(n) for n in mech.unknowns)
@@ -385,6 +409,11 @@ def _resolved(fit: CandidateFit, mech) -> set:
         if math.isfinite(size_std) and size > Z95 * size_std:
             out.add("eccentricity")
     return out
+
+
+def _loss_of(names):
+    """The fault loss among ``names`` (None: no fault)."""
+    return next((n for n in FAULT_LOSSES.values() if n in names), None)
 
 
 def _turned(mech, tooth, turn):
@@ -410,6 +439,7 @@ def _tried(start, res, outcome, mech) -> dict:
     if mech.unknowns[0] in res.problem.names:
         size, phase = mech.size_and_phase(values)
         out.update(size=size * mech.report_scale, phase_deg=math.degrees(phase) % 360.0)
-    if "stiffness_loss" in res.problem.names:
-        out["stiffness_loss"] = values["stiffness_loss"]
+    loss = _loss_of(res.problem.names)
+    if loss is not None:
+        out["stiffness_loss"] = values[loss]
     return out

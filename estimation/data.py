@@ -334,6 +334,16 @@ def _line_amplitude(average: np.ndarray, order: float, ppr: int) -> float | None
     return float(2.0 * abs(coefficient))
 
 
+def period_scatter_noise(data: MeasuredIAS, average: PeriodicAverage) -> float:
+    """RMS noise of one interval from the scatter about ``average`` [rad/s], robustly: a
+    transient at the start of the record (multiple shooting fits it) is not noise, and the
+    median absolute deviation ignores what lives in a minority of the record."""
+    phase = np.mod(data.end_line, average.lines)
+    deviation = data.speed - average.mean[phase]
+    periods = average.periods
+    return 1.4826 * float(np.median(np.abs(deviation))) * math.sqrt(periods / (periods - 1.0))
+
+
 def assess_recording(
     data: MeasuredIAS, lines_per_period: int, abnormal_order: float, mesh_order: float
 ) -> RecordingQuality:
@@ -380,12 +390,7 @@ def assess_recording(
     noise = average.noise_rms
     method = "period scatter"
     if noise is not None:
-        # robustly: a transient at the start of the record (multiple shooting fits it) is
-        # not noise; the median absolute deviation ignores what lives in a minority of it
-        phase = np.mod(data.end_line, lines)
-        deviation = data.speed - average.mean[phase]
-        periods = average.periods
-        noise = 1.4826 * float(np.median(np.abs(deviation))) * math.sqrt(periods / (periods - 1.0))
+        noise = period_scatter_noise(data, average)
         method = "period scatter (median absolute deviation)"
     if noise is None:
         second = np.diff(data.speed, 2)

@@ -38,6 +38,14 @@ from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
 from .reporting import adequacy, condition_estimates, symmetry_of
 from .result import ConvergenceError, IdentificationResult
+from .ring_candidates import (
+    RING_VERDICTS,
+    RingLadder,
+    RingOutcome,
+    cannot_win,
+    ring_estimates,
+    sun_fits_over,
+)
 from .selection import compare
 from .settings import INCONCLUSIVE, IdentificationSettings
 
@@ -189,9 +197,45 @@ class Identifier:
                 k: fold_tuned(self, f, self.baseline, average, noise, floor)
                 for k, f in fits.items()
             }
-        return self._conclude(fits, quality, notes, began, average, floor)
+        ring = self._ring(data, fits, noise, floor, notes, progress)
+        return self._conclude(fits, quality, notes, began, average, floor, ring)
 
-    def _conclude(self, fits, quality, notes, began, average, floor) -> IdentificationResult:
+    def _ring(self, data, fits, noise, floor, notes, progress):
+        """The ring's candidates (:mod:`.ring_candidates`), or None with the reason in
+        ``notes['ring_candidates']``."""
+        if self.settings.mode != "periodic" or "ring" not in self.settings.fault_gears:
+            notes["ring_candidates"] = "not fitted: " + (
+                "the multiple-shooting mode fits the sun's candidates only"
+                if self.settings.mode != "periodic"
+                else "not asked for (fault_gears)"
+            )
+            return None
+        try:
+            ladder = RingLadder(self, data, noise, floor, progress)
+        except ValueError as error:
+            notes["ring_candidates"] = f"not fitted: {error}"
+            return None
+        rescored = sun_fits_over(self, fits, ladder.average, ladder.noise, floor)
+        healthy = rescored["healthy"]
+        if not healthy.converged:
+            notes["ring_candidates"] = "not fitted: the healthy fit did not converge"
+            return None
+        scores = ladder.scores(healthy)
+        notes["ring_tooth_scores"] = {sc.tooth: sc.chi2_decrease for sc in scores}
+        if cannot_win(rescored, scores[0].chi2_decrease, self.settings.criterion):
+            notes["ring_candidates"] = (
+                f"not fitted: the best ring tooth ({scores[0].tooth}) would lower chi-square by "
+                f"{scores[0].chi2_decrease:.4g} (linearised), too little for a ring fault to "
+                "beat the sun's candidates"
+            )
+            return None
+        ring_fits = ladder.fit_ring(rescored, scores)
+        notes["ring_candidates"] = f"fitted over the ring's period of {ladder.lines} lines"
+        return RingOutcome(ladder, rescored, ring_fits)
+
+    def _conclude(
+        self, fits, quality, notes, began, average, floor, ring=None
+    ) -> IdentificationResult:
         criterion = self.settings.criterion
         if not any(f.converged for f in fits.values()):
             closest = min(fits.values(), key=lambda f: f.chi_square)
@@ -218,6 +262,14 @@ class Identifier:
                     fit,
                     fits,
                 )
+        gear = "sun" if verdict in ("localized fault", "both") else None
+        if ring is not None:
+            ring_verdict, ring_evidence = compare({**ring.rescored, **ring.fits}, criterion)
+            if ring_verdict in ring.fits:
+                return self._conclude_ring(
+                    ring, ring_verdict, ring_evidence, fits, quality, notes, began, floor
+                )
+            fits = {**fits, **ring.fits}
         selected = fits[verdict]
         judged, floor = self._at_its_floor(selected, average, quality.noise_rms, floor)
         fit_quality = adequacy(judged, quality, floor, self.settings.adequacy_threshold)
@@ -249,6 +301,41 @@ class Identifier:
             eccentricity_model=self.mechanism.name,
             baseline=None if self.baseline is None else self.baseline.as_dict(),
             explanations=explanations,
+            fault_gear=gear if fit_quality.adequate else None,
+            notes={k: v for k, v in notes.items() if k == "ring_candidates"},
+        )
+
+    def _conclude_ring(self, ring, name, evidence, fits, quality, notes, began, floor):
+        """The result where a ring candidate is selected (:meth:`_conclude`)."""
+        selected = ring.fits[name]
+        verdict = RING_VERDICTS[name]
+        fit_quality = adequacy(selected, quality, floor, self.settings.adequacy_threshold)
+        estimates = ring_estimates(self, name, ring, notes)
+        curves = self._curves(selected, ring.ladder.average, ring.ladder.prediction)
+        return IdentificationResult(
+            verdict=verdict if fit_quality.adequate else INCONCLUSIVE,
+            criterion=self.settings.criterion,
+            estimates=estimates,
+            selected=selected,
+            fits={**fits, **ring.fits},
+            evidence=evidence,
+            quality=quality,
+            symmetry=self.symmetry,
+            mode=self.settings.mode,
+            iterations=sum(f.iterations for f in (*fits.values(), *ring.fits.values())),
+            seconds=time.perf_counter() - began,
+            residual_rms=selected.residual_rms,
+            fit_curves=curves,
+            tooth_scores=notes.get("ring_tooth_scores", {}),
+            alternatives=tuple(selected.alternatives()),
+            line_shift=notes.get("line_shift", 0),
+            adequacy=fit_quality,
+            best_candidate=name,
+            speed_drift_percent=notes.get("speed_drift_percent", math.nan),
+            eccentricity_model=self.mechanism.name,
+            baseline=None if self.baseline is None else self.baseline.as_dict(),
+            fault_gear="ring" if fit_quality.adequate else None,
+            notes={"ring_candidates": notes.get("ring_candidates")},
         )
 
     def _explained(self, fit_quality, fit, average, quality):
@@ -294,10 +381,11 @@ class Identifier:
         log.info("floor at the selected model: %.3g rad/s rms (chi-square %.4g)", own, chi2)
         return dataclasses.replace(fit, chi_square=min(chi2, fit.chi_square)), own
 
-    def _curves(self, fit, average) -> dict:
+    def _curves(self, fit, average, prediction=None) -> dict:
+        prediction = self.prediction if prediction is None else prediction
         p = np.array([fit.values[n] for n in PARAMETER_NAMES])
-        predicted = self.prediction.ias(p, fit.values["encoder_offset"]) + fit.values["ias_offset"]
-        angle = 2.0 * math.pi * np.arange(self.lines) / self.ppr
+        predicted = prediction.ias(p, fit.values["encoder_offset"]) + fit.values["ias_offset"]
+        angle = 2.0 * math.pi * np.arange(prediction.lines) / self.ppr
         return {
             "angle": angle,
             "measured": average.mean,

@@ -77,12 +77,17 @@ class PeriodicPrediction:
         nominal parameters).
     form : AffineForm, optional
         The model's affine form, shared with other predictions of the same model.
+    lines : int, optional
+        Encoder lines of the period (default :func:`lines_per_period`, the sun's; a ring
+        fault's is a carrier turn, :func:`~planetias.model.fault_timing.excitation_lines`).
     """
 
-    def __init__(self, model, ppr: int, substeps: int | None = None, form=None):
+    def __init__(
+        self, model, ppr: int, substeps: int | None = None, form=None, lines: int | None = None
+    ):
         self.model = model
         self.ppr = int(ppr)
-        self.lines = lines_per_period(model, self.ppr)
+        self.lines = lines_per_period(model, self.ppr) if lines is None else int(lines)
         form = AffineForm(model) if form is None else form
         if substeps is None:
             substeps, self.resolution_error = choose_substeps(model, self.ppr, form)

@@ -149,7 +149,7 @@ def _loss(verdict, fits, notes) -> Estimate:
     wider = "localized fault" if verdict == "healthy" else "both"
     fault = _fitted(fits, wider)
     upper = math.nan
-    if fault is not None and math.isfinite(fault.std["stiffness_loss"]):
+    if fault is not None and math.isfinite(fault.std.get("stiffness_loss", math.nan)):
         upper = max(fault.values["stiffness_loss"], 0.0) + Z95 * fault.std["stiffness_loss"]
     elif notes.get("loss_signatures"):
         best = max(notes["tooth_scores"], key=notes["tooth_scores"].get)

@@ -349,6 +349,10 @@ class IdentificationResult:
     explanations : tuple of dict
         When no candidate is adequate: the structural values that, freed, would lower the
         chi-square most (:func:`.baseline_fold.explaining_values`).
+    fault_gear : {'sun', 'ring'} or None
+        The gear of the selected candidate's tooth fault (None: no fault, or inconclusive).
+    notes : dict
+        What was done beside the sun's candidates (``ring_candidates``: fitted, or why not).
     """
 
     verdict: str
@@ -373,6 +377,8 @@ class IdentificationResult:
     eccentricity_model: str = "modulation"
     baseline: dict | None = None
     explanations: tuple = ()
+    fault_gear: str | None = None
+    notes: dict = field(default_factory=dict)
 
     @property
     def conclusive(self) -> bool:
@@ -410,6 +416,8 @@ class IdentificationResult:
             "seconds": self.seconds,
             "converged": True,
             "mode": self.mode,
+            "fault_gear": self.fault_gear,
+            "identification_notes": {k: str(v) for k, v in self.notes.items()},
             "baseline": self.baseline,
             "residual_explained_by": [
                 {k: (_plain(v) if isinstance(v, float) else v) for k, v in e.items()}

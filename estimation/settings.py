@@ -10,7 +10,13 @@ from .fit import SolverSettings
 from .selection import CRITERIA
 from .unknowns import DEFAULT_NUISANCE, NUISANCE_UNKNOWNS
 
-__all__ = ["ADEQUACY_THRESHOLD", "INCONCLUSIVE", "MODES", "IdentificationSettings"]
+__all__ = [
+    "ADEQUACY_THRESHOLD",
+    "FAULT_GEARS",
+    "INCONCLUSIVE",
+    "MODES",
+    "IdentificationSettings",
+]
 
 MODES = ("periodic", "multiple_shooting")
 
@@ -24,6 +30,9 @@ noise makes, and below what a scenario that is wrong shows (a 30 mm gearbox fitt
 
 INCONCLUSIVE = "inconclusive"
 """The verdict when even the best-fitting candidate does not explain the recording."""
+
+FAULT_GEARS = ("sun", "ring")
+"""The gears whose tooth faults the candidates fit (a planet's is located, not fitted)."""
 
 REQUIRED_NUISANCE = ("input_speed", "load_torque")
 """The operating point is never known exactly: these are always estimated."""
@@ -63,6 +72,9 @@ class IdentificationSettings:
     eccentricity_model : {None, 'modulation', 'transmission_error'}
         How the eccentricity candidates' eccentricity acts (:mod:`.eccentricity_mechanism`);
         None: the scenario's.
+    fault_gears : tuple of {'sun', 'ring'}
+        The gears whose tooth faults are candidates; the sun's always, the ring's over its
+        own period (:mod:`.ring_candidates`, periodic mode).
     """
 
     mode: str = "periodic"
@@ -75,6 +87,7 @@ class IdentificationSettings:
     adequacy_threshold: float = ADEQUACY_THRESHOLD
     remove_drift: bool = True
     eccentricity_model: str | None = None
+    fault_gears: tuple = FAULT_GEARS
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -109,3 +122,9 @@ class IdentificationSettings:
             raise ValueError(f"remove_drift={self.remove_drift!r} must be True or False")
         if self.eccentricity_model is not None:
             mechanism(self.eccentricity_model)
+        gears = self.fault_gears
+        if isinstance(gears, str) or not isinstance(gears, tuple | list):
+            raise ValueError(f"fault_gears={gears!r} must be a sequence of {FAULT_GEARS}")
+        if "sun" not in gears or any(g not in FAULT_GEARS for g in gears):
+            raise ValueError(f"fault_gears={gears!r}: 'sun' and any of {FAULT_GEARS} only")
+        object.__setattr__(self, "fault_gears", tuple(dict.fromkeys(gears)))

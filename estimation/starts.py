@@ -90,23 +90,32 @@ def project_out(vectors: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
     return vectors - q @ (q.T @ vectors)
 
 
-def tooth_scores(res, theta, jacobian, teeth) -> list[ToothScore]:
-    """Score a fault on each of ``teeth`` against the residual of the fit ``res`` at ``theta``.
+def tooth_scores(res, theta, jacobian, teeth, gear: str = "sun") -> list[ToothScore]:
+    """Score a fault on each of ``teeth`` of ``gear`` (``sun`` or ``ring``) against the
+    residual of the fit ``res`` at ``theta``.
 
     The signatures are exact derivatives at the fit's parameters (its own loss, usually zero,
     and eccentricity); ``jacobian`` is the fit's, whose columns are projected out.
     """
     p, encoder_offset, _ = res.problem.model_parameters(theta)
     excitation = res.prediction.model.excitation
-    names = ("stiffness_loss", "eccentricity_a", "eccentricity_b")
-    loss, a, b = (float(p[PARAMETER_INDEX[n]]) for n in names)
-    directions = [
-        StiffnessDirection(
-            f"loss at tooth {t}",
-            lambda phi, t=t: excitation.model_values(phi, loss, a, b, float(t)).d_loss,
-        )
-        for t in teeth
-    ]
+    if gear == "sun":
+        names = ("stiffness_loss", "eccentricity_a", "eccentricity_b")
+        loss, a, b = (float(p[PARAMETER_INDEX[n]]) for n in names)
+
+        def change(t):
+            return lambda phi: excitation.model_values(phi, loss, a, b, float(t)).d_loss
+
+    elif gear == "ring":
+
+        def change(t):
+            q = p.copy()
+            q[PARAMETER_INDEX["ring_fault_tooth"]] = float(t)
+            return lambda phi: excitation.model_values_of(phi, q).d_ring_loss
+
+    else:
+        raise ValueError(f"{gear=} is not 'sun' or 'ring'")
+    directions = [StiffnessDirection(f"{gear} loss at tooth {t}", change(t)) for t in teeth]
     _, derivative = res.prediction.jacobian(p, encoder_offset, directions)
     signatures = res.weights[:, None] * derivative
     r = project_out(res.residuals(theta)[:, None], jacobian)[:, 0]

@@ -9,6 +9,7 @@ face read it from here.
 unknown                    unit        scale                bounds
 =========================  ==========  ===================  ================================
 ``stiffness_loss``         -           1                    [0, 1]
+``ring_fault_loss``        -           1                    [0, 1]
 ``eccentricity_a, _b``     -           1                    [-0.9, 0.9] each (Eq. 14's depth)
 ``eccentricity_offset_a, _b``  m       1e-6 (1 um)          [-500, 500] um each
 ``input_speed``            rad/s       1e-3 of it           [0.5, 1.5] x reference
@@ -36,6 +37,8 @@ from planetias.model.dynamics import PARAMETER_NAMES
 __all__ = [
     "CONDITION_UNKNOWNS",
     "DEFAULT_NUISANCE",
+    "FAULT_LOSSES",
+    "FAULT_TEETH",
     "MAX_ECCENTRICITY",
     "MAX_OFFSET",
     "NUISANCE_UNKNOWNS",
@@ -48,6 +51,12 @@ __all__ = [
 
 CONDITION_UNKNOWNS = ("stiffness_loss", "eccentricity_a", "eccentricity_b")
 """Eq. 14's eccentricity and the fault's loss (the tooth is discrete: fixed in each fit)."""
+
+FAULT_LOSSES = {"sun": "stiffness_loss", "ring": "ring_fault_loss"}
+"""The loss unknown of a fault on each gear the candidates fit."""
+
+FAULT_TEETH = {"sun": "fault_tooth", "ring": "ring_fault_tooth"}
+"""The model parameter that places each gear's faulty tooth (fixed in each fit)."""
 
 OFFSET_UNKNOWNS = ("eccentricity_offset_a", "eccentricity_offset_b")
 """The sun offset's transmission error ``e (cos, sin)(phase)`` [m]."""
@@ -75,6 +84,7 @@ MAX_OFFSET = 500e-6
 
 UNITS = {
     "stiffness_loss": "-",
+    "ring_fault_loss": "-",
     "eccentricity_a": "-",
     "eccentricity_b": "-",
     "eccentricity_offset_a": "m",
@@ -95,7 +105,7 @@ def bounds_of(name: str, reference: float, line: float, mesh_cycle: float) -> tu
     ``reference`` is the unknown's reference value, ``line`` the encoder's line angle and
     ``mesh_cycle`` the carrier angle of one mesh cycle [rad].
     """
-    if name == "stiffness_loss":
+    if name in FAULT_LOSSES.values():
         return 0.0, 1.0
     if name in ("eccentricity_a", "eccentricity_b"):
         return -MAX_ECCENTRICITY, MAX_ECCENTRICITY

@@ -1,20 +1,21 @@
 """Which gear an identified fault is on: the diagnostics' location chains beside the fit.
 
-The identification fits the paper's condition, a sun tooth fault and an eccentricity, over
-the sun's excitation period (a quarter carrier turn on Table 1's set). A planet tooth's fault
-repeats every ``Z_p/Z_r`` carrier turns (31/84 on Table 1) and a ring tooth's every turn:
-averaged over the sun's period the planet's lines leave the fit altogether (they land in the
-period scatter, which the fit takes for noise, and a planet fault reads ``healthy``) and the
-ring's keep only the lines they share with the sun's comb (every fourth; the fit reads them
-as an eccentricity or fails its adequacy test). So before a verdict is given, the record's
-own evidence is asked which gear it points to: the paper's chain at each location's abnormal
-order (:func:`planetias.diagnostics.fault_location.locate_fault`, as ``diagnose`` runs it).
+The identification fits a sun tooth fault and an eccentricity over the sun's excitation
+period (a quarter carrier turn on Table 1's set), and a ring tooth's fault over the ring's,
+a carrier turn (:mod:`planetias.estimation.ring_candidates`); the selected candidate's gear
+is the result's ``fault_gear``. A planet tooth's fault repeats every ``Z_p/Z_r`` carrier turns
+(31/84 on Table 1; 19,375 lines for a whole number of them) and is not among the candidates:
+averaged over the sun's or the ring's period its lines leave the fit altogether (they land in
+the period scatter, which the fit takes for noise, and a planet fault reads ``healthy``). So
+the record's own evidence is asked as well which gear it points to: the paper's chain at each
+location's abnormal order (:func:`planetias.diagnostics.fault_location.locate_fault`, as
+``diagnose`` runs it).
 
-Where it names a planet or the ring, the verdict is a ``localized fault`` at that gear and the
-sun-fault model's numbers are withheld (kept under ``sun_model_fit``): that model cannot
-hold the fault, so its loss, tooth and eccentricity are not estimates of it. The planet's
-and ring's losses are not identified (the fit over their excitation periods, 19,375 and
-2,500 lines on Table 1's set, is not built: docs/validation.md section 10.7).
+Where the fit names a gear, that gear stands, with its estimates, and the chains are reported
+beside it. Where the chains name the planet, or the ring when the ring's candidates were not
+fitted, the verdict is a ``localized fault`` at that gear and the fit's numbers are withheld
+(kept under ``sun_model_fit``): its model cannot hold the fault, so its loss, tooth and
+eccentricity are not estimates of it (docs/validation.md section 10.7).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ __all__ = ["GEARS_THE_FIT_HOLDS", "locate_identified_fault"]
 log = logging.getLogger(__name__)
 
 #: The fault locations the identification's candidates fit.
-GEARS_THE_FIT_HOLDS = ("sun",)
+GEARS_THE_FIT_HOLDS = ("sun", "ring")
 
 #: The estimates of the sun-fault model, withheld when the fault is on another gear.
 _SUN_MODEL_FIELDS = (
@@ -63,11 +64,15 @@ def locate_identified_fault(doc: dict, prepared) -> dict:
     fit_verdict = doc["verdict"]
     where = None if location is None else location.location
     doc["fault_planet"] = None
-    if where is None or where in GEARS_THE_FIT_HOLDS:
+    fitted = doc.get("fault_gear")
+    ring_fitted = "fitted" in str(doc.get("identification_notes", {}).get("ring_candidates"))
+    holds = GEARS_THE_FIT_HOLDS if ring_fitted else ("sun",)
+    if fitted is not None or where is None or where in holds:
         faulty = fit_verdict in ("localized fault", "both")
-        doc["fault_location"] = "sun" if faulty else None
+        gear = fitted or ("sun" if faulty else None)
+        doc["fault_location"] = gear if faulty else None
         doc["fault_location_reason"] = (
-            "the identified sun tooth fault" if faulty else "no fault identified"
+            f"the identified {gear} tooth fault" if faulty else "no fault identified"
         ) + ("" if location is None else f"; the location chains: {location.reason}")
         doc["locations"] = {} if location is None else _evidence(location)
         return doc
