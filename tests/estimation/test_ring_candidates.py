@@ -1,0 +1,102 @@
+"""A ring tooth's fault among the candidates (estimation/ring_candidates.py).
+
+Recordings by the recorder (CVODES at the scenario's tolerances, the encoder's crossings and
+artefacts), values nobody tuned to; the fit is the collocation's over the ring's period."""
+
+import dataclasses
+
+import pytest
+
+import planetias
+from planetias.estimation import IdentificationSettings
+from planetias.estimation.ring_candidates import ring_tooth_classes
+from planetias.model.parameters import PlanetaryGearSet
+
+BENCH_ENCODER = {
+    "simulation.carrier_revolutions": 10,
+    "encoder.ias_noise_rad_per_s": 0.002,
+    "encoder.timing_jitter_ns": 10,
+}
+
+
+def _gearset(**changes):
+    return dataclasses.replace(
+        planetias.load_scenario("paper/healthy").parameters.gearset, **changes
+    )
+
+
+def test_ring_tooth_classes_follow_the_planets_that_meet_each_tooth():
+    table1 = _gearset()
+    assert isinstance(table1, PlanetaryGearSet)
+    # three identical planets 120 deg apart on 84 ring teeth: tooth k and k + 28 are met alike
+    assert ring_tooth_classes(table1, symmetric=True) == 28
+    # planets that differ (position errors, pins): every tooth is its own
+    assert ring_tooth_classes(table1, symmetric=False) == 84
+
+
+def test_fault_gears_are_validated():
+    assert IdentificationSettings().fault_gears == ("sun", "ring")
+    assert IdentificationSettings(fault_gears=["sun"]).fault_gears == ("sun",)
+    for bad in (("ring",), ("sun", "planet"), "sun", None):
+        with pytest.raises(ValueError, match="fault_gears"):
+            IdentificationSettings(fault_gears=bad)
+
+
+def test_tooth_scores_refuse_a_gear_they_do_not_know():
+    from planetias.estimation.starts import tooth_scores
+
+    with pytest.raises(ValueError, match="planet"):
+        tooth_scores(_FakeResiduals(), None, None, range(3), gear="planet")
+
+
+class _FakeResiduals:
+    class problem:
+        @staticmethod
+        def model_parameters(theta):
+            return [0.0], 0.0, 0.0
+
+    class prediction:
+        model = type("M", (), {"excitation": None})
+
+
+@pytest.mark.slow
+def test_a_ring_fault_beside_an_eccentricity_is_both_at_the_ring():
+    over = dict(
+        BENCH_ENCODER,
+        **{
+            "condition.ring_fault.stiffness_loss": 0.22,
+            "condition.ring_fault.tooth": 47,
+            "condition.sun_eccentricity.model": "modulation",
+            "condition.sun_eccentricity.depth": 0.45,
+            "condition.sun_eccentricity.phase_deg": 23.0,
+        },
+    )
+    recording = planetias.record(planetias.load_scenario("paper/ring_fault", over), seed=11)
+    doc = planetias.identify(recording, "paper/healthy").to_dict()
+    assert doc["verdict"] == "both"
+    assert doc["fault_location"] == "ring"
+    assert doc["best_candidate"] == "ring fault and eccentricity"
+    loss = doc["tooth_stiffness_loss"]
+    assert abs(loss["value"] - 0.22) < 0.02
+    assert loss["ci95"][0] <= 0.22 <= loss["ci95"][1]
+    assert doc["fault_tooth"] == 47 % 28
+    assert abs(doc["eccentricity_depth"]["value"] - 0.45) < 0.02
+    assert abs(doc["eccentricity_phase_deg"]["value"] - 23.0) < 2.0
+    assert doc["adequacy"]["adequate"]
+    # the sun's candidates were compared on the same observation and lost by far
+    by_name = {e["candidate"]: e["delta_bic"] for e in doc["evidence"]}
+    assert min(by_name[n] for n in ("healthy", "localized fault", "eccentricity", "both")) > 100
+
+
+@pytest.mark.slow
+def test_a_sun_fault_stays_at_the_sun_with_the_ring_candidates_on():
+    over = dict(
+        BENCH_ENCODER,
+        **{"condition.sun_fault.stiffness_loss": 0.18, "condition.sun_fault.tooth": 4},
+    )
+    recording = planetias.record(planetias.load_scenario("paper/sun_fault", over), seed=12)
+    doc = planetias.identify(recording, "paper/healthy").to_dict()
+    assert doc["verdict"] == "localized fault"
+    assert doc["fault_location"] == "sun"
+    assert doc["fault_gear"] == "sun"
+    assert abs(doc["tooth_stiffness_loss"]["value"] - 0.18) < 0.02
