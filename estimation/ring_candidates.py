@@ -17,12 +17,14 @@ same observation:
 * the BIC's sample count is the record's intervals for every candidate, so the criteria
   compare directly (:func:`.selection.compare`).
 
-The ring teeth scored are the classes the carrier can tell apart (:func:`ring_tooth_classes`:
-on identical, equally spaced planets with ``Z_r/N`` whole, tooth ``k`` and ``k + Z_r/N`` are
-the same fault seen by the next planet). Each is scored against the healthy fit's residual
-(:func:`.starts.tooth_scores`), the best fitted; beside an eccentricity the starts are the
-eccentricity fit with the ring fault's tooth and loss, and the ring fault's fit with the
-eccentricity's size and phase.
+The ring teeth are told apart up to the classes of :func:`ring_tooth_classes` (on identical,
+equally spaced planets with ``Z_r/N`` whole, tooth ``k`` and ``k + Z_r/N`` are the same fault
+seen by the next planet). The symmetric carrier's classes are scored against the healthy
+fit's residual (:func:`.starts.tooth_scores`; a carrier's position errors of a few hundredths
+of a degree barely part a class's teeth, and a third of the directions is a third of the
+work), and every tooth the carrier does part in the best classes is fitted. Beside an
+eccentricity the starts are the eccentricity fit with the ring fault's tooth and loss, and
+the ring fault's fit with the eccentricity's size and phase.
 
 The ring's candidates are not fitted (the reason is in the notes) in the multiple-shooting
 mode, for a period that is not a whole number of lines or a record shorter than two periods,
@@ -177,6 +179,9 @@ class RingLadder(Ladder):
         super().__init__(identifier, average, min(noise, scatter), floor, {}, progress)
         self.prediction = ring_prediction(identifier)
         self.classes = ring_tooth_classes(g, identifier.carrier_symmetric)
+        # scored as if symmetric (a carrier's position errors of a few hundredths of a degree
+        # barely part a class's teeth), and every tooth of the best classes fitted
+        self.scored = ring_tooth_classes(g, True)
 
     def residuals(self, unknowns, values) -> PeriodicResiduals:
         problem = EstimationProblem(self.prediction.model, self.identifier.ppr, unknowns, values)
@@ -186,7 +191,7 @@ class RingLadder(Ladder):
         """Every ring tooth class scored against ``fit``'s residual over the ring's period."""
         res = self.residuals(fit.unknowns, fit.values)
         theta = res.problem.theta_of(fit.values)
-        return tooth_scores(res, theta, res.jacobian(theta), range(self.classes), "ring")
+        return tooth_scores(res, theta, res.jacobian(theta), range(self.scored), "ring")
 
     def fit_ring(self, sun_fits: dict, scores: list) -> dict:
         """The ring fault's fit, and beside the eccentricity where both are seen: the ring
@@ -210,17 +215,19 @@ class RingLadder(Ladder):
         top = scores[0].chi2_decrease
         chosen = [sc for sc in scores if sc.loss > 0 and sc.chi2_decrease >= 0.25 * top]
         chosen = chosen[: self.settings.fault_candidates] or scores[:1]
+        members = range(0, self.classes, self.scored)  # the class's teeth the carrier parts
         return [
             Start(
-                f"ring tooth {sc.tooth}",
-                sc.tooth,
+                f"ring tooth {sc.tooth + shift}",
+                sc.tooth + shift,
                 dict(
                     healthy,
-                    ring_fault_tooth=float(sc.tooth),
+                    ring_fault_tooth=float(sc.tooth + shift),
                     ring_fault_loss=min(max(sc.loss, 0.02), 0.9),
                 ),
             )
             for sc in chosen
+            for shift in members
         ]
 
     def _both_starts(self, fault, ecc) -> list[Start]:
