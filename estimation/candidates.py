@@ -37,7 +37,15 @@ from .starts import eccentricity_seeds, offset_seeds, tooth_scores
 from .uncertainty import CHI2_1_95, Z95, correlation, covariance, depth_and_phase
 from .unknowns import FAULT_LOSSES, EstimationProblem
 
-__all__ = ["CANDIDATES", "RING_CANDIDATES", "Candidate", "Ladder", "Start", "candidate_fit"]
+__all__ = [
+    "CANDIDATES",
+    "PLANET_CANDIDATES",
+    "RING_CANDIDATES",
+    "Candidate",
+    "Ladder",
+    "Start",
+    "candidate_fit",
+]
 
 
 @dataclass(frozen=True)
@@ -86,7 +94,11 @@ RING_CANDIDATES = (
 )
 """A ring tooth's fault, alone and beside an eccentricity (:mod:`.ring_candidates`)."""
 
-_BY_NAME = {c.name: c for c in (*CANDIDATES, *RING_CANDIDATES)}
+PLANET_CANDIDATES = (Candidate("planet fault", True, False, "planet", "localized fault"),)
+"""A planet tooth's fault, fitted where the location chains name a planet
+(:mod:`.planet_candidates`)."""
+
+_BY_NAME = {c.name: c for c in (*CANDIDATES, *RING_CANDIDATES, *PLANET_CANDIDATES)}
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,7 @@ from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
 from .candidates import Ladder
 from .data import MeasuredIAS, RecordingError, assess_recording
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
+from .planet_candidates import planet_estimates, planet_outcome
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
 from .reporting import adequacy, condition_estimates, symmetry_of
@@ -52,6 +53,12 @@ from .settings import INCONCLUSIVE, IdentificationSettings
 __all__ = ["Identifier", "identify"]
 
 log = logging.getLogger(__name__)
+
+OTHER_GEAR_VERDICTS = {**RING_VERDICTS, "planet fault": "localized fault"}
+"""The verdict each ring or planet candidate stands for."""
+
+RESULT_NOTES = ("ring_candidates", "planet_candidates", "fault_planet")
+"""The notes an identification result keeps (what was fitted beside the sun's candidates)."""
 
 
 class Identifier:
@@ -198,7 +205,10 @@ class Identifier:
                 for k, f in fits.items()
             }
         ring = self._ring(data, fits, noise, floor, notes, progress)
-        return self._conclude(fits, quality, notes, began, average, floor, ring)
+        planet = None
+        if self.settings.mode == "periodic" and "planet" in self.settings.fault_gears:
+            planet = planet_outcome(self, data, fits, noise, floor, notes)
+        return self._conclude(fits, quality, notes, began, average, floor, ring, planet)
 
     def _ring(self, data, fits, noise, floor, notes, progress):
         """The ring's candidates (:mod:`.ring_candidates`), or None with the reason in
@@ -234,7 +244,7 @@ class Identifier:
         return RingOutcome(ladder, rescored, ring_fits)
 
     def _conclude(
-        self, fits, quality, notes, began, average, floor, ring=None
+        self, fits, quality, notes, began, average, floor, ring=None, planet=None
     ) -> IdentificationResult:
         criterion = self.settings.criterion
         if not any(f.converged for f in fits.values()):
@@ -263,13 +273,13 @@ class Identifier:
                     fits,
                 )
         gear = "sun" if verdict in ("localized fault", "both") else None
+        other = self._other_gear(ring, planet, fits, notes)
+        if other is not None:
+            return self._conclude_gear(*other, quality, notes, began, floor)
         if ring is not None:
-            ring_verdict, ring_evidence = compare({**ring.rescored, **ring.fits}, criterion)
-            if ring_verdict in ring.fits:
-                return self._conclude_ring(
-                    ring, ring_verdict, ring_evidence, fits, quality, notes, began, floor
-                )
             fits = {**fits, **ring.fits}
+        if planet is not None:
+            fits = {**fits, "planet fault": planet.fit}
         selected = fits[verdict]
         judged, floor = self._at_its_floor(selected, average, quality.noise_rms, floor)
         fit_quality = adequacy(judged, quality, floor, self.settings.adequacy_threshold)
@@ -302,31 +312,58 @@ class Identifier:
             baseline=None if self.baseline is None else self.baseline.as_dict(),
             explanations=explanations,
             fault_gear=gear if fit_quality.adequate else None,
-            notes={k: v for k, v in notes.items() if k == "ring_candidates"},
+            notes={k: v for k, v in notes.items() if k in RESULT_NOTES},
         )
 
-    def _conclude_ring(self, ring, name, evidence, fits, quality, notes, began, floor):
-        """The result where a ring candidate is selected (:meth:`_conclude`)."""
-        selected = ring.fits[name]
-        verdict = RING_VERDICTS[name]
+    def _other_gear(self, ring, planet, fits, notes):
+        """The ring's or the planet's selected candidate, where one beats the sun's on its
+        own observation (the larger margin where both do): ``(gear, name, selected,
+        evidence, fits, estimates, curves)``, else None."""
+        options = []
+        if ring is not None:
+            name, evidence = compare({**ring.rescored, **ring.fits}, self.settings.criterion)
+            if name in ring.fits:
+                options.append(("ring", name, ring.fits[name], evidence, ring.ladder))
+        if planet is not None and planet.selected:
+            options.append(("planet", "planet fault", planet.fit, planet.evidence, planet.ladder))
+        if not options:
+            return None
+
+        def margin(option):
+            return min(e.delta_bic for e in option[3] if e.candidate in fits)
+
+        gear, name, selected, evidence, ladder = max(options, key=margin)
+        if gear == "ring":
+            estimates = ring_estimates(self, name, ring, notes)
+        else:
+            estimates = planet_estimates(self, planet, notes)
+        extra = dict(ring.fits) if ring is not None else {}
+        if planet is not None:
+            extra["planet fault"] = planet.fit
+        curves = self._curves(selected, ladder.average, ladder.prediction)
+        return gear, name, selected, evidence, {**fits, **extra}, estimates, curves
+
+    def _conclude_gear(
+        self, gear, name, selected, evidence, fits, estimates, curves, quality, notes, began, floor
+    ):
+        """The result where a ring's or a planet's candidate is selected (:meth:`_conclude`)."""
         fit_quality = adequacy(selected, quality, floor, self.settings.adequacy_threshold)
-        estimates = ring_estimates(self, name, ring, notes)
-        curves = self._curves(selected, ring.ladder.average, ring.ladder.prediction)
+        verdict = OTHER_GEAR_VERDICTS[name]
         return IdentificationResult(
             verdict=verdict if fit_quality.adequate else INCONCLUSIVE,
             criterion=self.settings.criterion,
             estimates=estimates,
             selected=selected,
-            fits={**fits, **ring.fits},
+            fits=fits,
             evidence=evidence,
             quality=quality,
             symmetry=self.symmetry,
             mode=self.settings.mode,
-            iterations=sum(f.iterations for f in (*fits.values(), *ring.fits.values())),
+            iterations=sum(f.iterations for f in fits.values()),
             seconds=time.perf_counter() - began,
             residual_rms=selected.residual_rms,
             fit_curves=curves,
-            tooth_scores=notes.get("ring_tooth_scores", {}),
+            tooth_scores=notes.get(f"{gear}_tooth_scores", {}),
             alternatives=tuple(selected.alternatives()),
             line_shift=notes.get("line_shift", 0),
             adequacy=fit_quality,
@@ -334,8 +371,8 @@ class Identifier:
             speed_drift_percent=notes.get("speed_drift_percent", math.nan),
             eccentricity_model=self.mechanism.name,
             baseline=None if self.baseline is None else self.baseline.as_dict(),
-            fault_gear="ring" if fit_quality.adequate else None,
-            notes={"ring_candidates": notes.get("ring_candidates")},
+            fault_gear=gear if fit_quality.adequate else None,
+            notes={k: v for k, v in notes.items() if k in RESULT_NOTES},
         )
 
     def _explained(self, fit_quality, fit, average, quality):

@@ -417,7 +417,9 @@ class IdentificationResult:
             "converged": True,
             "mode": self.mode,
             "fault_gear": self.fault_gear,
-            "identification_notes": {k: str(v) for k, v in self.notes.items()},
+            "identification_notes": {
+                k: v if v is None or isinstance(v, int) else str(v) for k, v in self.notes.items()
+            },
             "baseline": self.baseline,
             "residual_explained_by": [
                 {k: (_plain(v) if isinstance(v, float) else v) for k, v in e.items()}

@@ -53,13 +53,14 @@ from .reporting import condition_estimates
 from .result import Estimate
 from .starts import tooth_scores
 from .uncertainty import interval
-from .unknowns import EstimationProblem
+from .unknowns import FAULT_LOSSES, EstimationProblem
 
 __all__ = [
     "RING_VERDICTS",
     "RingLadder",
     "RingOutcome",
     "cannot_win",
+    "gear_estimates",
     "ring_estimates",
     "ring_tooth_classes",
     "sun_fits_over",
@@ -293,15 +294,22 @@ def ring_estimates(identifier, name: str, ring: RingOutcome, notes: dict) -> dic
     """The estimates where the ring candidate ``name`` is selected: the sun's estimates of
     the same verdict over the ring's fits (eccentricity, nuisance), with the loss and the
     tooth those of the ring's tooth."""
-    verdict = RING_VERDICTS[name]
-    selected = ring.fits[name]
     view = dict(ring.rescored)
     view["localized fault"] = ring.fits["ring fault"]
     if "ring fault and eccentricity" in ring.fits:
         view["both"] = ring.fits["ring fault and eccentricity"]
+    selected = ring.fits[name]
+    tooth = _ring_tooth(identifier, selected, ring.ladder.classes)
+    return gear_estimates(identifier, RING_VERDICTS[name], view, selected, "ring", tooth, notes)
+
+
+def gear_estimates(identifier, verdict, view, selected, gear, tooth, notes) -> dict:
+    """:func:`.reporting.condition_estimates` of ``verdict`` over the fits ``view``, with the
+    loss that of ``selected``'s fault on ``gear`` and the tooth estimate ``tooth``."""
     out = condition_estimates(identifier, verdict, view, notes)
-    value = selected.values["ring_fault_loss"]
-    std = selected.std.get("ring_fault_loss", math.inf)
+    name = FAULT_LOSSES[gear]
+    value = selected.values[name]
+    std = selected.std.get(name, math.inf)
     ok = math.isfinite(std)
     out["tooth_stiffness_loss"] = Estimate(
         "tooth_stiffness_loss",
@@ -310,10 +318,11 @@ def ring_estimates(identifier, name: str, ring: RingOutcome, notes: dict) -> dic
         interval(value, std, 0.0, 1.0),
         "-",
         ok,
-        f"fraction of the faulty ring tooth's pair stiffness lost, from the {name!r} model"
+        f"fraction of the faulty {gear} tooth's pair stiffness lost, from the "
+        f"{selected.candidate!r} model"
         + ("" if ok else "; not identifiable: the Jacobian does not see it"),
     )
-    out["fault_tooth"] = _ring_tooth(identifier, selected, ring.ladder.classes)
+    out["fault_tooth"] = tooth
     return out
 
 

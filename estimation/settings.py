@@ -31,8 +31,9 @@ noise makes, and below what a scenario that is wrong shows (a 30 mm gearbox fitt
 INCONCLUSIVE = "inconclusive"
 """The verdict when even the best-fitting candidate does not explain the recording."""
 
-FAULT_GEARS = ("sun", "ring")
-"""The gears whose tooth faults the candidates fit (a planet's is located, not fitted)."""
+FAULT_GEARS = ("sun", "ring", "planet")
+"""The gears whose tooth faults the candidates fit (a planet's where the record shows a
+signal periodic over its period: :mod:`.planet_candidates`)."""
 
 REQUIRED_NUISANCE = ("input_speed", "load_torque")
 """The operating point is never known exactly: these are always estimated."""
@@ -72,9 +73,10 @@ class IdentificationSettings:
     eccentricity_model : {None, 'modulation', 'transmission_error'}
         How the eccentricity candidates' eccentricity acts (:mod:`.eccentricity_mechanism`);
         None: the scenario's.
-    fault_gears : tuple of {'sun', 'ring'}
-        The gears whose tooth faults are candidates; the sun's always, the ring's over its
-        own period (:mod:`.ring_candidates`, periodic mode).
+    fault_gears : tuple of {'sun', 'ring', 'planet'}
+        The gears whose tooth faults are candidates; the sun's always, the ring's and the
+        planet's over their own periods (:mod:`.ring_candidates`, :mod:`.planet_candidates`;
+        periodic mode).
     """
 
     mode: str = "periodic"

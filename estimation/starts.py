@@ -90,9 +90,11 @@ def project_out(vectors: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
     return vectors - q @ (q.T @ vectors)
 
 
-def tooth_scores(res, theta, jacobian, teeth, gear: str = "sun") -> list[ToothScore]:
-    """Score a fault on each of ``teeth`` of ``gear`` (``sun`` or ``ring``) against the
-    residual of the fit ``res`` at ``theta``.
+def tooth_scores(
+    res, theta, jacobian, teeth, gear: str = "sun", planet: int = 0
+) -> list[ToothScore]:
+    """Score a fault on each of ``teeth`` of ``gear`` (``sun``, ``ring``, or ``planet``:
+    planet number ``planet``'s teeth) against the residual of the fit ``res`` at ``theta``.
 
     The signatures are exact derivatives at the fit's parameters (its own loss, usually zero,
     and eccentricity); ``jacobian`` is the fit's, whose columns are projected out.
@@ -113,8 +115,16 @@ def tooth_scores(res, theta, jacobian, teeth, gear: str = "sun") -> list[ToothSc
             q[PARAMETER_INDEX["ring_fault_tooth"]] = float(t)
             return lambda phi: excitation.model_values_of(phi, q).d_ring_loss
 
+    elif gear == "planet":
+
+        def change(t):
+            q = p.copy()
+            q[PARAMETER_INDEX["planet_fault_tooth"]] = float(t)
+            q[PARAMETER_INDEX["planet_fault_planet"]] = float(planet)
+            return lambda phi: excitation.model_values_of(phi, q).d_planet_loss
+
     else:
-        raise ValueError(f"{gear=} is not 'sun' or 'ring'")
+        raise ValueError(f"{gear=} is not 'sun', 'ring' or 'planet'")
     directions = [StiffnessDirection(f"{gear} loss at tooth {t}", change(t)) for t in teeth]
     _, derivative = res.prediction.jacobian(p, encoder_offset, directions)
     signatures = res.weights[:, None] * derivative

@@ -10,6 +10,7 @@ unknown                    unit        scale                bounds
 =========================  ==========  ===================  ================================
 ``stiffness_loss``         -           1                    [0, 1]
 ``ring_fault_loss``        -           1                    [0, 1]
+``planet_fault_loss``      -           1                    [0, 1]
 ``eccentricity_a, _b``     -           1                    [-0.9, 0.9] each (Eq. 14's depth)
 ``eccentricity_offset_a, _b``  m       1e-6 (1 um)          [-500, 500] um each
 ``input_speed``            rad/s       1e-3 of it           [0.5, 1.5] x reference
@@ -52,10 +53,18 @@ __all__ = [
 CONDITION_UNKNOWNS = ("stiffness_loss", "eccentricity_a", "eccentricity_b")
 """Eq. 14's eccentricity and the fault's loss (the tooth is discrete: fixed in each fit)."""
 
-FAULT_LOSSES = {"sun": "stiffness_loss", "ring": "ring_fault_loss"}
+FAULT_LOSSES = {
+    "sun": "stiffness_loss",
+    "ring": "ring_fault_loss",
+    "planet": "planet_fault_loss",
+}
 """The loss unknown of a fault on each gear the candidates fit."""
 
-FAULT_TEETH = {"sun": "fault_tooth", "ring": "ring_fault_tooth"}
+FAULT_TEETH = {
+    "sun": "fault_tooth",
+    "ring": "ring_fault_tooth",
+    "planet": "planet_fault_tooth",
+}
 """The model parameter that places each gear's faulty tooth (fixed in each fit)."""
 
 OFFSET_UNKNOWNS = ("eccentricity_offset_a", "eccentricity_offset_b")
@@ -85,6 +94,7 @@ MAX_OFFSET = 500e-6
 UNITS = {
     "stiffness_loss": "-",
     "ring_fault_loss": "-",
+    "planet_fault_loss": "-",
     "eccentricity_a": "-",
     "eccentricity_b": "-",
     "eccentricity_offset_a": "m",

@@ -26,8 +26,9 @@ __all__ = ["GEARS_THE_FIT_HOLDS", "locate_identified_fault"]
 
 log = logging.getLogger(__name__)
 
-#: The fault locations the identification's candidates fit.
-GEARS_THE_FIT_HOLDS = ("sun", "ring")
+#: The fault locations the identification's candidates may fit (the ring's and the planet's
+#: where the result's notes say they were fitted).
+GEARS_THE_FIT_HOLDS = ("sun", "ring", "planet")
 
 #: The estimates of the sun-fault model, withheld when the fault is on another gear.
 _SUN_MODEL_FIELDS = (
@@ -65,8 +66,19 @@ def locate_identified_fault(doc: dict, prepared) -> dict:
     where = None if location is None else location.location
     doc["fault_planet"] = None
     fitted = doc.get("fault_gear")
-    ring_fitted = "fitted" in str(doc.get("identification_notes", {}).get("ring_candidates"))
-    holds = GEARS_THE_FIT_HOLDS if ring_fitted else ("sun",)
+    notes = doc.get("identification_notes", {})
+    holds = ("sun",) + tuple(
+        gear
+        for gear in ("ring", "planet")
+        if str(notes.get(f"{gear}_candidates", "")).startswith("fitted")
+    )
+    if fitted == "planet" and notes.get("fault_planet") is not None:
+        doc["fault_planet"] = int(notes["fault_planet"])
+    elif fitted == "planet":
+        doc["fault_planet_note"] = (
+            "on identical, equally spaced planets the carrier's IAS cannot tell which planet "
+            "is faulty"
+        )
     if fitted is not None or where is None or where in holds:
         faulty = fit_verdict in ("localized fault", "both")
         gear = fitted or ("sun" if faulty else None)

@@ -37,7 +37,7 @@ def test_ring_tooth_classes_follow_the_planets_that_meet_each_tooth():
 def test_fault_gears_are_validated():
     assert IdentificationSettings().fault_gears == ("sun", "ring")
     assert IdentificationSettings(fault_gears=["sun"]).fault_gears == ("sun",)
-    for bad in (("ring",), ("sun", "planet"), "sun", None):
+    for bad in (("ring",), ("sun", "moon"), "sun", None):
         with pytest.raises(ValueError, match="fault_gears"):
             IdentificationSettings(fault_gears=bad)
 
@@ -45,8 +45,8 @@ def test_fault_gears_are_validated():
 def test_tooth_scores_refuse_a_gear_they_do_not_know():
     from planetias.estimation.starts import tooth_scores
 
-    with pytest.raises(ValueError, match="planet"):
-        tooth_scores(_FakeResiduals(), None, None, range(3), gear="planet")
+    with pytest.raises(ValueError, match="moon"):
+        tooth_scores(_FakeResiduals(), None, None, range(3), gear="moon")
 
 
 class _FakeResiduals:

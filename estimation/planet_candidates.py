@@ -1,0 +1,295 @@
+"""A planet tooth's fault, fitted over the planet's excitation period where it is suspected.
+
+A planet tooth meets the sun and the ring once a planet turn relative to the carrier,
+``Z_p`` mesh cycles (922.6 lines at 2500 PPR on Table 1's set, not a whole number): the
+excitation repeats over ``lcm(Z_s, Z_p)`` cycles, 19,375 lines, 7.75 carrier turns, so a
+10-turn record holds it 1.29 times. The candidate ``planet fault``
+(:data:`.candidates.PLANET_CANDIDATES`) is fitted against the record's average over that
+period (a phase holds one or two intervals), with a model whose excitation holds the planet's
+fault (``fault_locations=("planet",)``) and its exact collocation sensitivities, and compared
+with the sun's candidates on the same observation (their prediction repeated, as for the ring:
+:func:`.ring_candidates.sun_fits_over`).
+
+One evaluation over the period is 31 sun periods of work (3.4 s on the paper's set, the 31
+teeth's signatures 17.5 s and 2 GB), so the candidate is fitted only where the record says a
+planet-periodic signal is there (:func:`scatter_excess`: intervals a sun period apart differ
+by more than intervals a planet period apart). Such a signal is also why the sun's noise
+estimate is too large on a planet fault (4.25e-3 against 2.84e-3 rad/s over the planet's
+period for a 0.27 loss at 0.002 rad/s and 10 ns, where the encoder's artefacts alone give
+2.8e-3), and why the sun's candidates read it ``healthy``.
+
+The noise is the scatter of the phases that hold two intervals. On identical, equally spaced
+planets the carrier cannot tell which planet is faulty (planet ``i``'s tooth ``t`` is planet
+0's, seen ``psi_i`` later); there planet 0's teeth are scored and fitted, and the planet is
+reported as not identifiable.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from planetias.model.affine_form import AffineForm
+from planetias.model.dynamics import PlanetaryModel
+from planetias.model.fault_timing import excitation_lines
+
+from .candidates import Ladder, Start
+from .fit import PeriodicResiduals
+from .prediction import PeriodicPrediction
+from .result import Estimate
+from .ring_candidates import gear_estimates, sun_fits_over
+from .selection import compare
+from .starts import tooth_scores
+from .unknowns import EstimationProblem
+
+__all__ = [
+    "PlanetLadder",
+    "PlanetOutcome",
+    "paired_scatter_noise",
+    "planet_estimates",
+    "planet_outcome",
+    "scatter_excess",
+]
+
+log = logging.getLogger(__name__)
+
+
+def paired_scatter_noise(data, average) -> float | None:
+    """RMS noise of one interval from the phases of ``average`` that hold two or more
+    intervals [rad/s] (median absolute deviation about their means); None with fewer than
+    100 such intervals."""
+    phase = np.mod(data.end_line, average.lines)
+    counts = average.counts[phase]
+    repeated = counts >= 2
+    if np.count_nonzero(repeated) < 100:
+        return None
+    deviation = (data.speed - average.mean[phase])[repeated]
+    c = counts[repeated]
+    return 1.4826 * float(np.median(np.abs(deviation) * np.sqrt(c / (c - 1.0))))
+
+
+class PlanetLadder(Ladder):
+    """The planet's candidate against the planet period's average (module notes).
+
+    Parameters
+    ----------
+    identifier : Identifier
+    data : MeasuredIAS
+        The record, aligned and without its drift as the sun's candidates saw it.
+    noise, floor : float
+        Noise of one interval (the sun period's scatter) and the model's floor [rad/s].
+    """
+
+    def __init__(self, identifier, data, noise, floor, progress=None):
+        g = identifier.model.params.gearset
+        self.lines = excitation_lines(g, identifier.ppr, sun=True, planet=True)
+        if data.size < self.lines:
+            raise ValueError(
+                f"the record's {data.size} intervals are fewer than the planet's period of "
+                f"{self.lines} lines ({self.lines / identifier.ppr:g} carrier turns)"
+            )
+        average = data.periodic_average(self.lines)
+        paired = paired_scatter_noise(data, average)
+        if paired is None:
+            raise ValueError(
+                f"the record's {data.size} intervals repeat too few phases of the planet's "
+                f"period of {self.lines} lines to measure the noise (100 needed)"
+            )
+        paired = max(paired, 1e-12 * float(np.mean(data.speed)))
+        super().__init__(identifier, average, min(noise, paired), floor, {}, progress)
+        self.prediction = _planet_prediction(identifier, self.lines)
+        self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
+
+    def residuals(self, unknowns, values) -> PeriodicResiduals:
+        problem = EstimationProblem(self.prediction.model, self.identifier.ppr, unknowns, values)
+        return PeriodicResiduals(problem, self.prediction, self.average, self.noise, self.floor)
+
+    def fit(self, healthy) -> tuple:
+        """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score."""
+        g = self.identifier.model.params.gearset
+        res = self.residuals(healthy.unknowns, healthy.values)
+        theta = res.problem.theta_of(healthy.values)
+        jacobian = res.jacobian(theta)
+        scores = []
+        for planet in range(self.planets):
+            for sc in tooth_scores(res, theta, jacobian, range(g.planet_teeth), "planet", planet):
+                scores.append((planet, sc))
+        scores.sort(key=lambda item: -item[1].chi2_decrease)
+        top = scores[0][1].chi2_decrease
+        chosen = [(i, sc) for i, sc in scores if sc.loss > 0 and sc.chi2_decrease >= 0.25 * top]
+        chosen = chosen[: self.settings.fault_candidates] or scores[:1]
+        starts = [
+            Start(
+                f"planet {i} tooth {sc.tooth}",
+                sc.tooth,
+                dict(
+                    healthy.values,
+                    planet_fault_tooth=float(sc.tooth),
+                    planet_fault_planet=float(i),
+                    planet_fault_loss=min(max(sc.loss, 0.02), 0.9),
+                ),
+            )
+            for i, sc in chosen
+        ]
+        return self.run("planet fault", starts), scores
+
+
+class PlanetOutcome:
+    """The planet's candidate of one identification: its fit, the sun's candidates over the
+    planet's period, the selection between them and the scores.
+
+    Attributes
+    ----------
+    fit : CandidateFit
+    rescored : dict of str -> CandidateFit
+    verdict : str
+        The selected candidate's name.
+    evidence : tuple of Evidence
+    planet : int or None
+        The faulty planet (None: the carrier cannot tell).
+    noise : float
+        The noise the fits were weighed with [rad/s].
+    lines : int
+    """
+
+    def __init__(self, fit, rescored, verdict, evidence, planet, noise, lines, ladder=None):
+        self.ladder = ladder
+        self.fit = fit
+        self.rescored = rescored
+        self.verdict = verdict
+        self.evidence = evidence
+        self.planet = planet
+        self.noise = noise
+        self.lines = lines
+
+    @property
+    def selected(self) -> bool:
+        """Whether the planet fault is the selected candidate."""
+        return self.verdict == "planet fault"
+
+    def as_dict(self) -> dict:
+        """Plain data for the identification document."""
+        fit = self.fit
+        value = fit.values["planet_fault_loss"]
+        std = fit.std.get("planet_fault_loss", math.inf)
+        return {
+            "selected": self.selected,
+            "tooth_stiffness_loss": value,
+            "std": std,
+            "tooth": fit.fault_tooth,
+            "planet": self.planet,
+            "chi_square": fit.chi_square,
+            "residual_over_noise": math.sqrt(fit.chi_square / fit.dof),
+            "converged": fit.converged,
+            "noise_rms": self.noise,
+            "period_lines": self.lines,
+            "delta_bic": {e.candidate: e.delta_bic for e in self.evidence},
+            "seconds": fit.seconds,
+        }
+
+
+def scatter_excess(data, lines: int, sun_lines: int) -> tuple[float, float]:
+    """Whether the record holds a signal periodic over the planet's period of ``lines``
+    and not over the sun's of ``sun_lines``: ``(ratio, threshold)``.
+
+    The differences of intervals one sun period apart hold such a signal, those one planet
+    period apart (a whole number of sun periods) do not; everything else (the noise, a
+    sun-periodic signal, a ring's or the encoder's pattern, whose lags of a quarter and three
+    quarters of a turn are alike) is alike in both. ``ratio`` is their median absolute
+    deviations' ratio over the same intervals, ``threshold`` four standard deviations of it
+    above 1 (``1.1 / sqrt(m)`` each for ``m`` differences). NaN where the record does not
+    hold a planet period and a hundred intervals more.
+    """
+    speed, line = np.asarray(data.speed), np.asarray(data.end_line)
+    if lines % sun_lines:
+        raise ValueError(f"{lines} lines are not whole sun periods of {sun_lines}")
+    position = {int(k): i for i, k in enumerate(line)}
+    first = [i for i, k in enumerate(line) if int(k) + lines in position]
+    if len(first) < 100:
+        return math.nan, math.inf
+    first = np.asarray(first)
+    ahead = np.array([position[int(line[i]) + lines] for i in first])
+    near = np.array([position.get(int(line[i]) + sun_lines, -1) for i in first])
+    keep = near >= 0
+    first, ahead, near = first[keep], ahead[keep], near[keep]
+    sun = float(np.median(np.abs(speed[first] - speed[near])))
+    planet = float(np.median(np.abs(speed[first] - speed[ahead])))
+    threshold = 1.0 + 4.0 * 1.1 * math.sqrt(2.0 / first.size)
+    if planet <= 0.0:
+        return (math.inf if sun > 0.0 else 1.0), threshold
+    return sun / planet, threshold
+
+
+def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, notes: dict):
+    """The planet's candidate beside the sun's ``fits`` of the record ``data`` (aligned and
+    without its drift), or None with the reason in ``notes['planet_candidates']``."""
+    g = identifier.model.params.gearset
+    try:
+        lines = excitation_lines(g, identifier.ppr, sun=True, planet=True)
+    except ValueError as error:
+        notes["planet_candidates"] = f"not fitted: {error}"
+        return None
+    if data.size < lines:
+        notes["planet_candidates"] = (
+            f"not fitted: the record's {data.size} intervals are fewer than the planet's "
+            f"period of {lines} lines ({lines / identifier.ppr:g} carrier turns)"
+        )
+        return None
+    ratio, threshold = scatter_excess(data, lines, identifier.lines)
+    if not ratio > threshold:
+        notes["planet_candidates"] = (
+            f"not fitted: intervals a sun period apart differ {ratio:.4g} times as much as "
+            f"intervals a planet period ({lines} lines) apart (a planet's fault would raise it "
+            f"above {threshold:.4g})"
+        )
+        return None
+    ladder = PlanetLadder(identifier, data, noise, floor)
+    sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
+    rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
+    fit, _ = ladder.fit(rescored["healthy"])
+    verdict, evidence = compare({**rescored, "planet fault": fit}, identifier.settings.criterion)
+    planet = None if ladder.planets == 1 else round(fit.values["planet_fault_planet"])
+    notes["planet_candidates"] = (
+        f"fitted over the planet's period of {lines} lines (intervals a sun period apart "
+        f"differ {ratio:.4g} times as much as a planet period apart)"
+    )
+    return PlanetOutcome(fit, rescored, verdict, evidence, planet, ladder.noise, lines, ladder)
+
+
+def _planet_prediction(identifier, lines: int) -> PeriodicPrediction:
+    cached = getattr(identifier, "_planet_prediction", None)
+    if cached is not None:
+        return cached
+    model = PlanetaryModel(identifier.model.params, fault_locations=("planet",))
+    prediction = PeriodicPrediction(
+        model, identifier.ppr, identifier.prediction.substeps, AffineForm(model), lines=lines
+    )
+    identifier._planet_prediction = prediction
+    return prediction
+
+
+def planet_estimates(identifier, planet: PlanetOutcome, notes: dict) -> dict:
+    """The estimates where the planet's candidate is selected (``notes['fault_planet']`` set
+    to the planet, None where the carrier cannot tell)."""
+    fit = planet.fit
+    notes["fault_planet"] = planet.planet
+    which = (
+        "on identical, equally spaced planets the carrier cannot tell which planet: the "
+        "tooth is counted on whichever planet it is"
+        if planet.planet is None
+        else f"on planet {planet.planet}"
+    )
+    tooth = Estimate(
+        "fault_tooth",
+        int(fit.fault_tooth),
+        None,
+        None,
+        "tooth",
+        True,
+        f"planet tooth {int(fit.fault_tooth)}, {which}",
+    )
+    view = dict(planet.rescored)
+    view["localized fault"] = fit
+    return gear_estimates(identifier, "localized fault", view, fit, "planet", tooth, notes)
