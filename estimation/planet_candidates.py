@@ -197,10 +197,11 @@ def scatter_excess(data, lines: int, sun_lines: int) -> tuple[float, float]:
     The differences of intervals one sun period apart hold such a signal, those one planet
     period apart (a whole number of sun periods) do not; everything else (the noise, a
     sun-periodic signal, a ring's or the encoder's pattern, whose lags of a quarter and three
-    quarters of a turn are alike) is alike in both. ``ratio`` is their median absolute
-    deviations' ratio over the same intervals, ``threshold`` four standard deviations of it
-    above 1 (``1.1 / sqrt(m)`` each for ``m`` differences). NaN where the record does not
-    hold a planet period and a hundred intervals more.
+    quarters of a turn are alike) is alike in both. ``ratio`` is their rms ratio over the
+    same intervals (not a median: a tooth's fault is sparse, and a median does not see a
+    pulse in a few per cent of the intervals), ``threshold`` four standard deviations of it
+    above 1 (``sqrt(1 / (2 m))`` each for ``m`` differences of Gaussian noise, added). NaN
+    where the record does not hold a planet period and a hundred intervals more.
     """
     speed, line = np.asarray(data.speed), np.asarray(data.end_line)
     if lines % sun_lines:
@@ -214,9 +215,9 @@ def scatter_excess(data, lines: int, sun_lines: int) -> tuple[float, float]:
     near = np.array([position.get(int(line[i]) + sun_lines, -1) for i in first])
     keep = near >= 0
     first, ahead, near = first[keep], ahead[keep], near[keep]
-    sun = float(np.median(np.abs(speed[first] - speed[near])))
-    planet = float(np.median(np.abs(speed[first] - speed[ahead])))
-    threshold = 1.0 + 4.0 * 1.1 * math.sqrt(2.0 / first.size)
+    sun = float(np.sqrt(np.mean((speed[first] - speed[near]) ** 2)))
+    planet = float(np.sqrt(np.mean((speed[first] - speed[ahead]) ** 2)))
+    threshold = 1.0 + 4.0 / math.sqrt(first.size)
     if planet <= 0.0:
         return (math.inf if sun > 0.0 else 1.0), threshold
     return sun / planet, threshold

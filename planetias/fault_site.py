@@ -67,11 +67,12 @@ def locate_identified_fault(doc: dict, prepared) -> dict:
     doc["fault_planet"] = None
     fitted = doc.get("fault_gear")
     notes = doc.get("identification_notes", {})
-    holds = ("sun",) + tuple(
+    fitted_gears = [
         gear
         for gear in ("ring", "planet")
         if str(notes.get(f"{gear}_candidates", "")).startswith("fitted")
-    )
+    ]
+    holds = ("sun", *fitted_gears)
     if fitted == "planet" and notes.get("fault_planet") is not None:
         doc["fault_planet"] = int(notes["fault_planet"])
     elif fitted == "planet":

@@ -15,7 +15,7 @@ QUIET_ENCODER = {
 }
 
 
-def test_identify_names_a_planet_fault_and_withholds_the_sun_models_numbers():
+def test_identify_fits_a_planet_fault_at_the_planet_over_its_own_period():
     recording = planetias.record(
         planetias.load_scenario("paper/planet_fault", QUIET_ENCODER), seed=31
     )
@@ -23,12 +23,28 @@ def test_identify_names_a_planet_fault_and_withholds_the_sun_models_numbers():
     doc = fit.to_dict()
     assert fit.verdict == "localized fault"
     assert doc["fault_location"] == "planet"
-    # the sun-fault model's numbers are not estimates of another gear's fault (a sun fault
-    # keeps its own: tests/estimation/test_identify_command.py)
+    assert doc["fault_gear"] == "planet"
+    assert doc["identification_notes"]["planet_candidates"].startswith("fitted")
+    loss = doc["tooth_stiffness_loss"]
+    assert abs(loss["value"] - 0.3) < 0.03
+    assert loss["ci95"][0] <= 0.3 <= loss["ci95"][1]
+    assert doc["fault_tooth"] == 5  # the shipped planet's tooth, counted on its own planet
+    # identical, equally spaced planets: which one cannot be told, and it is said
+    assert doc["fault_planet"] is None and "cannot tell" in doc["fault_planet_note"]
+    assert doc["locations"]["planet"]["impulsive"] is True
+
+
+def test_identify_withholds_the_sun_models_numbers_where_only_the_chains_see_the_planet():
+    recording = planetias.record(
+        planetias.load_scenario("paper/planet_fault", QUIET_ENCODER), seed=31
+    )
+    fit = planetias.identify(recording, "paper/healthy", fault_gears=["sun", "ring"])
+    doc = fit.to_dict()
+    assert fit.verdict == "localized fault"
+    assert doc["fault_location"] == "planet"
     assert doc["tooth_stiffness_loss"]["value"] is None
     assert doc["fault_tooth"] is None
     assert "tooth_stiffness_loss" in doc["sun_model_fit"]
-    assert doc["locations"]["planet"]["impulsive"] is True
 
 
 def test_identify_fits_a_ring_fault_at_the_ring_and_keeps_its_estimates():

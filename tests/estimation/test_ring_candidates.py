@@ -1,14 +1,17 @@
-"""A ring tooth's fault among the candidates (estimation/ring_candidates.py).
+"""A ring's and a planet's tooth fault among the candidates (estimation/ring_candidates.py,
+estimation/planet_candidates.py).
 
 Recordings by the recorder (CVODES at the scenario's tolerances, the encoder's crossings and
 artefacts), values nobody tuned to; the fit is the collocation's over the ring's period."""
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 import planetias
-from planetias.estimation import IdentificationSettings
+from planetias.estimation import IdentificationSettings, MeasuredIAS
+from planetias.estimation.planet_candidates import paired_scatter_noise, scatter_excess
 from planetias.estimation.ring_candidates import ring_tooth_classes
 from planetias.model.parameters import PlanetaryGearSet
 
@@ -35,7 +38,7 @@ def test_ring_tooth_classes_follow_the_planets_that_meet_each_tooth():
 
 
 def test_fault_gears_are_validated():
-    assert IdentificationSettings().fault_gears == ("sun", "ring")
+    assert IdentificationSettings().fault_gears == ("sun", "ring", "planet")
     assert IdentificationSettings(fault_gears=["sun"]).fault_gears == ("sun",)
     for bad in (("ring",), ("sun", "moon"), "sun", None):
         with pytest.raises(ValueError, match="fault_gears"):
@@ -100,3 +103,38 @@ def test_a_sun_fault_stays_at_the_sun_with_the_ring_candidates_on():
     assert doc["fault_location"] == "sun"
     assert doc["fault_gear"] == "sun"
     assert abs(doc["tooth_stiffness_loss"]["value"] - 0.18) < 0.02
+
+
+def _ringing(cycles):
+    """A tooth's pulse as the carrier rings after it, decaying over 3 mesh cycles: 10 mrad/s
+    at its peak, 1.6 mrad/s rms (the recording of a 0.3 loss on the paper's set holds about
+    4 mrad/s rms at the planet's period: docs/validation.md 10.7)."""
+    return 10e-3 * np.exp(-cycles / 3.0) * np.cos(2.0 * np.pi * cycles)
+
+
+def _record(signal, lines=25_000, seed=3):
+    rng = np.random.default_rng(seed)
+    k = np.arange(lines)
+    speed = 19.0 + 2e-3 * rng.standard_normal(lines) + signal(k)
+    return MeasuredIAS(speed, 2 + k, 2500, "synthetic")
+
+
+@pytest.mark.parametrize(
+    ("name", "signal", "planet_periodic"),
+    [
+        ("noise alone", lambda k: 0.0 * k, False),
+        ("a sun-periodic pulse", lambda k: 4e-3 * (k % 625 < 20), False),
+        ("a ring-periodic pulse", lambda k: 4e-3 * (k % 2500 < 20), False),
+        ("the encoder's line pattern", lambda k: 2e-3 * np.sin(0.37 * (k % 2500) ** 1.3), False),
+        ("a planet tooth's ringing", lambda k: _ringing(np.mod(k * 84 / 2500, 31)), True),
+    ],
+)
+def test_the_planet_gate_fires_on_planet_periodic_signals_only(name, signal, planet_periodic):
+    ratio, threshold = scatter_excess(_record(signal), 19375, 625)
+    assert (ratio > threshold) == planet_periodic, (name, ratio, threshold)
+
+
+def test_the_noise_over_the_planets_period_ignores_what_repeats_over_it():
+    planet = _record(lambda k: _ringing(np.mod(k * 84 / 2500, 31)))
+    average = planet.periodic_average(19375)
+    assert abs(paired_scatter_noise(planet, average) / 2e-3 - 1.0) < 0.05
