@@ -94,7 +94,10 @@ RING_CANDIDATES = (
 )
 """A ring tooth's fault, alone and beside an eccentricity (:mod:`.ring_candidates`)."""
 
-PLANET_CANDIDATES = (Candidate("planet fault", True, False, "planet", "localized fault"),)
+PLANET_CANDIDATES = (
+    Candidate("planet fault", True, False, "planet", "localized fault"),
+    Candidate("planet fault and eccentricity", True, True, "planet", "both"),
+)
 """A planet tooth's fault, fitted where the location chains name a planet
 (:mod:`.planet_candidates`)."""
 

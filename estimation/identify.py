@@ -54,7 +54,11 @@ __all__ = ["Identifier", "identify"]
 
 log = logging.getLogger(__name__)
 
-OTHER_GEAR_VERDICTS = {**RING_VERDICTS, "planet fault": "localized fault"}
+OTHER_GEAR_VERDICTS = {
+    **RING_VERDICTS,
+    "planet fault": "localized fault",
+    "planet fault and eccentricity": "both",
+}
 """The verdict each ring or planet candidate stands for."""
 
 RESULT_NOTES = ("ring_candidates", "planet_candidates", "fault_planet")
@@ -279,7 +283,7 @@ class Identifier:
         if ring is not None:
             fits = {**fits, **ring.fits}
         if planet is not None:
-            fits = {**fits, "planet fault": planet.fit}
+            fits = {**fits, **planet.fits}
         selected = fits[verdict]
         judged, floor = self._at_its_floor(selected, average, quality.noise_rms, floor)
         fit_quality = adequacy(judged, quality, floor, self.settings.adequacy_threshold)
@@ -325,7 +329,7 @@ class Identifier:
             if name in ring.fits:
                 options.append(("ring", name, ring.fits[name], evidence, ring.ladder))
         if planet is not None and planet.selected:
-            options.append(("planet", "planet fault", planet.fit, planet.evidence, planet.ladder))
+            options.append(("planet", planet.verdict, planet.fit, planet.evidence, planet.ladder))
         if not options:
             return None
 
@@ -339,7 +343,7 @@ class Identifier:
             estimates = planet_estimates(self, planet, notes)
         extra = dict(ring.fits) if ring is not None else {}
         if planet is not None:
-            extra["planet fault"] = planet.fit
+            extra.update(planet.fits)
         curves = self._curves(selected, ladder.average, ladder.prediction)
         return gear, name, selected, evidence, {**fits, **extra}, estimates, curves
 

@@ -38,8 +38,8 @@ from planetias.model.fault_timing import excitation_lines
 from .candidates import Ladder, Start
 from .fit import PeriodicResiduals
 from .prediction import PeriodicPrediction
-from .result import Estimate
-from .ring_candidates import gear_estimates, sun_fits_over
+from .result import CandidateFit, Estimate
+from .ring_candidates import criterion_of, gear_estimates, sun_fits_over
 from .selection import compare
 from .starts import tooth_scores
 from .unknowns import EstimationProblem
@@ -135,6 +135,27 @@ class PlanetLadder(Ladder):
         ]
         return self.run("planet fault", starts), scores
 
+    def fit_beside(self, fault, ecc) -> CandidateFit:
+        """The planet fault beside the eccentricity: from each fit with the other's effect."""
+        mech = self.identifier.mechanism
+        size, phase = mech.size_and_phase(ecc.values)
+        size = min(max(size, mech.small), mech.largest)
+        placed = {
+            k: fault.values[k]
+            for k in ("planet_fault_tooth", "planet_fault_planet", "planet_fault_loss")
+        }
+        placed["planet_fault_loss"] = min(max(placed["planet_fault_loss"], 0.02), 0.9)
+        from_fault = Start(
+            "from the planet fault's fit",
+            fault.fault_tooth,
+            dict(fault.values, **mech.values_of(size, phase)),
+        )
+        from_ecc = Start("from the eccentricity fit", fault.fault_tooth, dict(ecc.values, **placed))
+        first = (
+            [from_fault, from_ecc] if fault.chi_square < ecc.chi_square else [from_ecc, from_fault]
+        )
+        return self.run("planet fault and eccentricity", first)
+
 
 class PlanetOutcome:
     """The planet's candidate of one identification: its fit, the sun's candidates over the
@@ -142,7 +163,8 @@ class PlanetOutcome:
 
     Attributes
     ----------
-    fit : CandidateFit
+    fits : dict of str -> CandidateFit
+        ``planet fault`` and, where fitted, ``planet fault and eccentricity``.
     rescored : dict of str -> CandidateFit
     verdict : str
         The selected candidate's name.
@@ -154,9 +176,9 @@ class PlanetOutcome:
     lines : int
     """
 
-    def __init__(self, fit, rescored, verdict, evidence, planet, noise, lines, ladder=None):
+    def __init__(self, fits, rescored, verdict, evidence, planet, noise, lines, ladder=None):
         self.ladder = ladder
-        self.fit = fit
+        self.fits = dict(fits)
         self.rescored = rescored
         self.verdict = verdict
         self.evidence = evidence
@@ -166,8 +188,13 @@ class PlanetOutcome:
 
     @property
     def selected(self) -> bool:
-        """Whether the planet fault is the selected candidate."""
-        return self.verdict == "planet fault"
+        """Whether a planet candidate is the selected one."""
+        return self.verdict in self.fits
+
+    @property
+    def fit(self) -> CandidateFit:
+        """The selected planet candidate, else the planet fault's fit."""
+        return self.fits.get(self.verdict, self.fits["planet fault"])
 
     def as_dict(self) -> dict:
         """Plain data for the identification document."""
@@ -250,13 +277,21 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
     fit, _ = ladder.fit(rescored["healthy"])
-    verdict, evidence = compare({**rescored, "planet fault": fit}, identifier.settings.criterion)
-    planet = None if ladder.planets == 1 else round(fit.values["planet_fault_planet"])
+    fits = {"planet fault": fit}
+    criterion = identifier.settings.criterion
+    ecc = rescored.get("eccentricity")
+    if fit.converged and ecc is not None and ecc.converged:
+        healthy = criterion_of(rescored["healthy"], criterion)
+        if criterion_of(fit, criterion) < healthy and criterion_of(ecc, criterion) < healthy:
+            fits["planet fault and eccentricity"] = ladder.fit_beside(fit, ecc)
+    verdict, evidence = compare({**rescored, **fits}, criterion)
+    chosen = fits.get(verdict, fit)
+    planet = None if ladder.planets == 1 else round(chosen.values["planet_fault_planet"])
     notes["planet_candidates"] = (
         f"fitted over the planet's period of {lines} lines (intervals a sun period apart "
         f"differ {ratio:.4g} times as much as a planet period apart)"
     )
-    return PlanetOutcome(fit, rescored, verdict, evidence, planet, ladder.noise, lines, ladder)
+    return PlanetOutcome(fits, rescored, verdict, evidence, planet, ladder.noise, lines, ladder)
 
 
 def _planet_prediction(identifier, lines: int) -> PeriodicPrediction:
@@ -292,5 +327,8 @@ def planet_estimates(identifier, planet: PlanetOutcome, notes: dict) -> dict:
         f"planet tooth {int(fit.fault_tooth)}, {which}",
     )
     view = dict(planet.rescored)
-    view["localized fault"] = fit
-    return gear_estimates(identifier, "localized fault", view, fit, "planet", tooth, notes)
+    view["localized fault"] = planet.fits["planet fault"]
+    if "planet fault and eccentricity" in planet.fits:
+        view["both"] = planet.fits["planet fault and eccentricity"]
+    verdict = "both" if planet.verdict == "planet fault and eccentricity" else "localized fault"
+    return gear_estimates(identifier, verdict, view, fit, "planet", tooth, notes)

@@ -60,6 +60,7 @@ __all__ = [
     "RingLadder",
     "RingOutcome",
     "cannot_win",
+    "criterion_of",
     "gear_estimates",
     "ring_estimates",
     "ring_tooth_classes",
@@ -124,7 +125,7 @@ def sun_fits_over(identifier, fits: dict, average, noise: float, floor: float) -
     return out
 
 
-def _criterion(fit, criterion: str, extra: int = 0) -> float:
+def criterion_of(fit, criterion: str, extra: int = 0) -> float:
     """``chi_square`` plus the criterion's penalty, with ``extra`` unknowns more."""
     k = len(fit.unknowns) + (fit.fault_tooth is not None) + extra
     penalty = 2.0 * k if criterion == "aic" else k * math.log(fit.n_samples)
@@ -141,8 +142,8 @@ def cannot_win(rescored: dict, gain: float, criterion: str) -> bool:
     bases = [f for f in bases if f.converged]
     if not converged or not bases:
         return False
-    best_sun = min(_criterion(f, criterion) for f in converged)
-    return min(_criterion(f, criterion, 2) for f in bases) - gain > best_sun
+    best_sun = min(criterion_of(f, criterion) for f in converged)
+    return min(criterion_of(f, criterion, 2) for f in bases) - gain > best_sun
 
 
 class RingLadder(Ladder):
@@ -200,9 +201,9 @@ class RingLadder(Ladder):
         fits = {"ring fault": self.run("ring fault", self._fault_starts(sun_fits, scores))}
         ecc = sun_fits.get("eccentricity")
         criterion = self.settings.criterion
-        healthy = _criterion(sun_fits["healthy"], criterion)
+        healthy = criterion_of(sun_fits["healthy"], criterion)
         seen = [
-            f is not None and f.converged and _criterion(f, criterion) < healthy
+            f is not None and f.converged and criterion_of(f, criterion) < healthy
             for f in (fits["ring fault"], ecc)
         ]
         if all(seen):

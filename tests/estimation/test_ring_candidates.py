@@ -138,3 +138,31 @@ def test_the_noise_over_the_planets_period_ignores_what_repeats_over_it():
     planet = _record(lambda k: _ringing(np.mod(k * 84 / 2500, 31)))
     average = planet.periodic_average(19375)
     assert abs(paired_scatter_noise(planet, average) / 2e-3 - 1.0) < 0.05
+
+
+@pytest.mark.slow
+def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet():
+    over = dict(
+        BENCH_ENCODER,
+        **{
+            "condition.planet_fault.stiffness_loss": 0.24,
+            "condition.planet_fault.tooth": 17,
+            "condition.planet_fault.planet": 2,
+            "condition.sun_eccentricity.model": "modulation",
+            "condition.sun_eccentricity.depth": 0.5,
+            "condition.sun_eccentricity.phase_deg": 71.0,
+        },
+    )
+    recording = planetias.record(planetias.load_scenario("paper/planet_fault", over), seed=13)
+    doc = planetias.identify(recording, "paper/healthy").to_dict()
+    assert doc["verdict"] == "both"
+    assert doc["fault_location"] == "planet"
+    assert doc["best_candidate"] == "planet fault and eccentricity"
+    loss = doc["tooth_stiffness_loss"]
+    assert abs(loss["value"] - 0.24) < 0.02
+    assert loss["ci95"][0] <= 0.24 <= loss["ci95"][1]
+    assert doc["fault_tooth"] == 17
+    assert doc["fault_planet"] is None  # three identical planets: which one is not told
+    assert abs(doc["eccentricity_depth"]["value"] - 0.5) < 0.02
+    assert abs((doc["eccentricity_phase_deg"]["value"] - 71.0 + 60.0) % 120.0 - 60.0) < 2.0
+    assert doc["adequacy"]["adequate"]
