@@ -2,7 +2,7 @@
 eccentricity, identified through the public API.
 
 Each case is drawn per seed (values nobody tuned to): a loss of 0.1-0.4 on any tooth of its
-gear, for half of the ring and sun cases an Eq. 14 eccentricity of depth 0.35-0.6 at any
+gear, for half of the cases of each gear an Eq. 14 eccentricity of depth 0.35-0.6 at any
 phase; 10 carrier revolutions at 2500 PPR made by ``planetias.record`` (CVODES, the encoder's
 crossings, 0.002 rad/s of white IAS noise and 10 ns of timing jitter), identified against
 ``paper/healthy`` by ``planetias.identify`` (the fit's candidates, the location chains). The
@@ -95,6 +95,7 @@ def main(argv=None) -> None:
             ("sun", False),
             ("sun", True),
             ("planet", False),
+            ("planet", True),
         ):
             row = run(gear, ecc, seed)
             rows.append(row)
