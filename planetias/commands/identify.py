@@ -95,6 +95,13 @@ def register(subparsers: Any) -> None:
         "mesh_damping_ratio,mesh_stiffness_factor,encoder_offset; also ias_offset)",
     )
     parser.add_argument(
+        "--fault-gears",
+        metavar="LIST",
+        help="comma-separated gears whose tooth faults are candidates (default sun,ring,planet;"
+        " sun always; a planet's fit holds 7.75 turns: minutes and GBs on a translational "
+        "model)",
+    )
+    parser.add_argument(
         "--max-iterations",
         type=int,
         metavar="N",
@@ -205,12 +212,18 @@ def _settings_from(args):
         nuisance = [n.strip() for n in args.nuisance.split(",") if n.strip()]
         if not nuisance:
             raise UsageError(f"--nuisance {args.nuisance!r}: give comma-separated unknowns")
+    gears = None
+    if getattr(args, "fault_gears", None) is not None:
+        gears = [g.strip() for g in args.fault_gears.split(",") if g.strip()]
+        if not gears:
+            raise UsageError(f"--fault-gears {args.fault_gears!r}: give comma-separated gears")
     if args.first_line is not None and args.first_line < 0:
         raise UsageError(f"--first-line {args.first_line} must be a line index >= 0")
     given = {
         "mode": args.mode,
         "criterion": args.criterion,
         "nuisance": nuisance,
+        "fault_gears": gears,
         "max_iterations": args.max_iterations,
         "eccentricity_model": args.eccentricity_model,
     }

@@ -249,6 +249,12 @@ OPTION_CASES = {
     "identify --max-iterations 0": (
         ["identify", "{rec}", "--scenario", "paper/healthy", "--max-iterations", "0"],
         ["--max-iterations 0: max_iterations=0 must be an integer >= 1"]),
+    "identify --fault-gears ring,moon": (
+        ["identify", "{rec}", "--scenario", "paper/healthy", "--fault-gears", "ring,moon"],
+        ["--fault-gears ring,moon", "'sun' and any of"]),
+    "identify --fault-gears ,": (
+        ["identify", "{rec}", "--scenario", "paper/healthy", "--fault-gears", ","],
+        ["--fault-gears"]),
     "ias --ppr 0": (["ias", "{rec}", "--out", "{tmp}/i.npz", "--ppr", "0"], ["--ppr"]),
     "record --seed -1": (
         ["record", "paper/healthy", "--out", "{tmp}/r.npz", "--seed", "-1"], ["--seed -1"]),
