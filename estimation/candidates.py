@@ -35,7 +35,7 @@ from .fit import PeriodicResiduals, solve
 from .result import CandidateFit
 from .starts import eccentricity_seeds, offset_seeds, tooth_scores
 from .uncertainty import CHI2_1_95, Z95, correlation, covariance, depth_and_phase
-from .unknowns import FAULT_LOSSES, EstimationProblem
+from .unknowns import FAULT_LOSSES, EstimationProblem, fault_loss_of
 
 __all__ = [
     "CANDIDATES",
@@ -202,14 +202,13 @@ class Ladder:
         self.reference = dict(reference)
         self.progress = progress
         self.settings = identifier.settings
+        self.prediction = identifier.prediction
         self.outcomes: dict = {}  # candidate -> (residuals, outcome) of its best start
 
     def residuals(self, unknowns, values) -> PeriodicResiduals:
         """The residuals of a problem with these unknowns, started at ``values``."""
-        problem = EstimationProblem(self.identifier.model, self.identifier.ppr, unknowns, values)
-        return PeriodicResiduals(
-            problem, self.identifier.prediction, self.average, self.noise, self.floor
-        )
+        problem = EstimationProblem(self.prediction.model, self.identifier.ppr, unknowns, values)
+        return PeriodicResiduals(problem, self.prediction, self.average, self.noise, self.floor)
 
     def _solve(self, name, res, values, limit: int | None = None):
         solver = self.settings.solver
@@ -411,7 +410,7 @@ def _resolved(fit: CandidateFit, mech) -> set:
     out = set()
     if not fit.converged or fit.covariance is None:
         return out
-    loss = _loss_of(fit.unknowns)
+    loss = fault_loss_of(fit.unknowns)
     std = fit.std.get(loss, math.inf)
     if loss is not None and math.isfinite(std):
         if fit.values[loss] > Z95 * std:
@@ -424,11 +423,6 @@ def _resolved(fit: CandidateFit, mech) -> set:
         if math.isfinite(size_std) and size > Z95 * size_std:
             out.add("eccentricity")
     return out
-
-
-def _loss_of(names):
-    """The fault loss among ``names`` (None: no fault)."""
-    return next((n for n in FAULT_LOSSES.values() if n in names), None)
 
 
 def _turned(mech, tooth, turn):
@@ -454,7 +448,7 @@ def _tried(start, res, outcome, mech) -> dict:
     if mech.unknowns[0] in res.problem.names:
         size, phase = mech.size_and_phase(values)
         out.update(size=size * mech.report_scale, phase_deg=math.degrees(phase) % 360.0)
-    loss = _loss_of(res.problem.names)
+    loss = fault_loss_of(res.problem.names)
     if loss is not None:
         out["stiffness_loss"] = values[loss]
     return out

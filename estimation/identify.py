@@ -26,7 +26,9 @@ import time
 
 import numpy as np
 
+from planetias.model.affine_form import AffineForm
 from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
+from planetias.model.fault_timing import excitation_lines
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
@@ -104,6 +106,7 @@ class Identifier:
         self.carrier_symmetric = carrier_is_symmetric(parameters)
         self._floor: float | None = None
         self._coarse: PeriodicPrediction | None = None
+        self._gear_predictions: dict = {}
 
     @property
     def phase_period_deg(self) -> float:
@@ -120,6 +123,19 @@ class Identifier:
             self._floor = model_floor(self.prediction, self.simulation)
             log.info("model floor: %.3g rad/s rms", self._floor)
         return self._floor
+
+    def gear_prediction(self, gear: str) -> PeriodicPrediction:
+        """The prediction over the excitation period of a fault on ``gear`` (``ring`` or
+        ``planet``) beside the sun's, with a model that holds that fault, at the sun
+        prediction's resolution; built once (ValueError: not a whole number of lines)."""
+        if gear not in self._gear_predictions:
+            g = self.model.params.gearset
+            lines = excitation_lines(g, self.ppr, sun=True, **{gear: True})
+            model = PlanetaryModel(self.model.params, fault_locations=(gear,))
+            self._gear_predictions[gear] = PeriodicPrediction(
+                model, self.ppr, self.prediction.substeps, AffineForm(model), lines=lines
+            )
+        return self._gear_predictions[gear]
 
     def reference(self, data: MeasuredIAS) -> dict:
         """The starting values: healthy, speed from the mean IAS, the scenario's load."""
@@ -245,6 +261,7 @@ class Identifier:
             return None
         ring_fits = ladder.fit_ring(rescored, scores)
         notes["ring_candidates"] = f"fitted over the ring's period of {ladder.lines} lines"
+        notes["gears_fitted"] = (*notes.get("gears_fitted", ("sun",)), "ring")
         return RingOutcome(ladder, rescored, ring_fits)
 
     def _conclude(
@@ -292,32 +309,10 @@ class Identifier:
             fit_quality, explanations = self._explained(fit_quality, selected, average, quality)
         estimates = condition_estimates(self, verdict, fits, notes)
         curves = (notes.get("curves") or {}).get(verdict) or self._curves(selected, average)
-        return IdentificationResult(
-            verdict=verdict if fit_quality.adequate else INCONCLUSIVE,
-            criterion=criterion,
-            estimates=estimates,
-            selected=selected,
-            fits=fits,
-            evidence=evidence,
-            quality=quality,
-            symmetry=self.symmetry,
-            mode=self.settings.mode,
-            iterations=sum(f.iterations for f in fits.values()),
-            seconds=time.perf_counter() - began,
-            residual_rms=selected.residual_rms,
-            fit_curves=curves,
-            tooth_scores=notes.get("tooth_scores", {}),
-            alternatives=tuple(selected.alternatives()),
-            line_shift=notes.get("line_shift", 0),
-            adequacy=fit_quality,
-            best_candidate=verdict,
-            speed_drift_percent=notes.get("speed_drift_percent", math.nan),
-            eccentricity_model=self.mechanism.name,
-            baseline=None if self.baseline is None else self.baseline.as_dict(),
-            explanations=explanations,
-            fault_gear=gear if fit_quality.adequate else None,
-            notes={k: v for k, v in notes.items() if k in RESULT_NOTES},
-        )
+        return self._result(
+            verdict, verdict, gear, fits, evidence, estimates, curves, fit_quality, quality,
+            notes, began, notes.get("tooth_scores", {}), explanations,
+        )  # fmt: skip
 
     def _other_gear(self, ring, planet, fits, notes):
         """The ring's or the planet's selected candidate, where one beats the sun's on its
@@ -352,7 +347,18 @@ class Identifier:
     ):
         """The result where a ring's or a planet's candidate is selected (:meth:`_conclude`)."""
         fit_quality = adequacy(selected, quality, floor, self.settings.adequacy_threshold)
-        verdict = OTHER_GEAR_VERDICTS[name]
+        return self._result(
+            OTHER_GEAR_VERDICTS[name], name, gear, fits, evidence, estimates, curves,
+            fit_quality, quality, notes, began, notes.get(f"{gear}_tooth_scores", {}),
+        )  # fmt: skip
+
+    def _result(
+        self, verdict, name, gear, fits, evidence, estimates, curves, fit_quality, quality,
+        notes, began, tooth_scores, explanations=(),
+    ) -> IdentificationResult:  # fmt: skip
+        """The result of the selected candidate ``name`` (standing for ``verdict``, its fault
+        on ``gear``), inconclusive where it is not adequate."""
+        selected = fits[name]
         return IdentificationResult(
             verdict=verdict if fit_quality.adequate else INCONCLUSIVE,
             criterion=self.settings.criterion,
@@ -367,7 +373,7 @@ class Identifier:
             seconds=time.perf_counter() - began,
             residual_rms=selected.residual_rms,
             fit_curves=curves,
-            tooth_scores=notes.get(f"{gear}_tooth_scores", {}),
+            tooth_scores=tooth_scores,
             alternatives=tuple(selected.alternatives()),
             line_shift=notes.get("line_shift", 0),
             adequacy=fit_quality,
@@ -375,7 +381,9 @@ class Identifier:
             speed_drift_percent=notes.get("speed_drift_percent", math.nan),
             eccentricity_model=self.mechanism.name,
             baseline=None if self.baseline is None else self.baseline.as_dict(),
+            explanations=explanations,
             fault_gear=gear if fit_quality.adequate else None,
+            gears_fitted=tuple(notes.get("gears_fitted", ("sun",))),
             notes={k: v for k, v in notes.items() if k in RESULT_NOTES},
         )
 

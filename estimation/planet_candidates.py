@@ -26,23 +26,19 @@ reported as not identifiable.
 
 from __future__ import annotations
 
-import logging
+import dataclasses
 import math
 
 import numpy as np
 
-from planetias.model.affine_form import AffineForm
-from planetias.model.dynamics import PlanetaryModel
 from planetias.model.fault_timing import excitation_lines
 
 from .candidates import Ladder, Start
-from .fit import PeriodicResiduals
-from .prediction import PeriodicPrediction
+from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
-from .ring_candidates import criterion_of, gear_estimates, sun_fits_over
+from .ring_candidates import criterion_of, sun_fits_over
 from .selection import compare
 from .starts import tooth_scores
-from .unknowns import EstimationProblem
 
 __all__ = [
     "PlanetLadder",
@@ -52,8 +48,6 @@ __all__ = [
     "planet_outcome",
     "scatter_excess",
 ]
-
-log = logging.getLogger(__name__)
 
 
 def paired_scatter_noise(data, average) -> float | None:
@@ -99,12 +93,8 @@ class PlanetLadder(Ladder):
             )
         paired = max(paired, 1e-12 * float(np.mean(data.speed)))
         super().__init__(identifier, average, min(noise, paired), floor, {}, progress)
-        self.prediction = _planet_prediction(identifier, self.lines)
+        self.prediction = identifier.gear_prediction("planet")
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
-
-    def residuals(self, unknowns, values) -> PeriodicResiduals:
-        problem = EstimationProblem(self.prediction.model, self.identifier.ppr, unknowns, values)
-        return PeriodicResiduals(problem, self.prediction, self.average, self.noise, self.floor)
 
     def fit(self, healthy) -> tuple:
         """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score."""
@@ -157,34 +147,31 @@ class PlanetLadder(Ladder):
         return self.run("planet fault and eccentricity", first)
 
 
+@dataclasses.dataclass(frozen=True)
 class PlanetOutcome:
-    """The planet's candidate of one identification: its fit, the sun's candidates over the
-    planet's period, the selection between them and the scores.
+    """The planet's candidates of one identification.
 
     Attributes
     ----------
     fits : dict of str -> CandidateFit
         ``planet fault`` and, where fitted, ``planet fault and eccentricity``.
     rescored : dict of str -> CandidateFit
+        The sun's candidates over the planet's period.
     verdict : str
-        The selected candidate's name.
+        The selected candidate's name (a sun's or a planet's).
     evidence : tuple of Evidence
     planet : int or None
         The faulty planet (None: the carrier cannot tell).
-    noise : float
-        The noise the fits were weighed with [rad/s].
-    lines : int
+    ladder : PlanetLadder
+        Its average, noise and prediction over the planet's period.
     """
 
-    def __init__(self, fits, rescored, verdict, evidence, planet, noise, lines, ladder=None):
-        self.ladder = ladder
-        self.fits = dict(fits)
-        self.rescored = rescored
-        self.verdict = verdict
-        self.evidence = evidence
-        self.planet = planet
-        self.noise = noise
-        self.lines = lines
+    fits: dict
+    rescored: dict
+    verdict: str
+    evidence: tuple
+    planet: int | None
+    ladder: PlanetLadder
 
     @property
     def selected(self) -> bool:
@@ -195,26 +182,6 @@ class PlanetOutcome:
     def fit(self) -> CandidateFit:
         """The selected planet candidate, else the planet fault's fit."""
         return self.fits.get(self.verdict, self.fits["planet fault"])
-
-    def as_dict(self) -> dict:
-        """Plain data for the identification document."""
-        fit = self.fit
-        value = fit.values["planet_fault_loss"]
-        std = fit.std.get("planet_fault_loss", math.inf)
-        return {
-            "selected": self.selected,
-            "tooth_stiffness_loss": value,
-            "std": std,
-            "tooth": fit.fault_tooth,
-            "planet": self.planet,
-            "chi_square": fit.chi_square,
-            "residual_over_noise": math.sqrt(fit.chi_square / fit.dof),
-            "converged": fit.converged,
-            "noise_rms": self.noise,
-            "period_lines": self.lines,
-            "delta_bic": {e.candidate: e.delta_bic for e in self.evidence},
-            "seconds": fit.seconds,
-        }
 
 
 def scatter_excess(data, lines: int, sun_lines: int) -> tuple[float, float]:
@@ -233,15 +200,16 @@ def scatter_excess(data, lines: int, sun_lines: int) -> tuple[float, float]:
     speed, line = np.asarray(data.speed), np.asarray(data.end_line)
     if lines % sun_lines:
         raise ValueError(f"{lines} lines are not whole sun periods of {sun_lines}")
-    position = {int(k): i for i, k in enumerate(line)}
-    first = [i for i, k in enumerate(line) if int(k) + lines in position]
-    if len(first) < 100:
+
+    def ahead_of(lag):  # index of the interval ``lag`` lines on (-1: not in the record)
+        at = np.minimum(np.searchsorted(line, line + lag), line.size - 1)
+        return np.where(line[at] == line + lag, at, -1)
+
+    planet_ahead, sun_ahead = ahead_of(lines), ahead_of(sun_lines)
+    first = np.flatnonzero((planet_ahead >= 0) & (sun_ahead >= 0))
+    if first.size < 100:
         return math.nan, math.inf
-    first = np.asarray(first)
-    ahead = np.array([position[int(line[i]) + lines] for i in first])
-    near = np.array([position.get(int(line[i]) + sun_lines, -1) for i in first])
-    keep = near >= 0
-    first, ahead, near = first[keep], ahead[keep], near[keep]
+    ahead, near = planet_ahead[first], sun_ahead[first]
     sun = float(np.sqrt(np.mean((speed[first] - speed[near]) ** 2)))
     planet = float(np.sqrt(np.mean((speed[first] - speed[ahead]) ** 2)))
     threshold = 1.0 + 4.0 / math.sqrt(first.size)
@@ -287,23 +255,12 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
     verdict, evidence = compare({**rescored, **fits}, criterion)
     chosen = fits.get(verdict, fit)
     planet = None if ladder.planets == 1 else round(chosen.values["planet_fault_planet"])
+    notes["gears_fitted"] = (*notes.get("gears_fitted", ("sun",)), "planet")
     notes["planet_candidates"] = (
         f"fitted over the planet's period of {lines} lines (intervals a sun period apart "
         f"differ {ratio:.4g} times as much as a planet period apart)"
     )
-    return PlanetOutcome(fits, rescored, verdict, evidence, planet, ladder.noise, lines, ladder)
-
-
-def _planet_prediction(identifier, lines: int) -> PeriodicPrediction:
-    cached = getattr(identifier, "_planet_prediction", None)
-    if cached is not None:
-        return cached
-    model = PlanetaryModel(identifier.model.params, fault_locations=("planet",))
-    prediction = PeriodicPrediction(
-        model, identifier.ppr, identifier.prediction.substeps, AffineForm(model), lines=lines
-    )
-    identifier._planet_prediction = prediction
-    return prediction
+    return PlanetOutcome(fits, rescored, verdict, evidence, planet, ladder)
 
 
 def planet_estimates(identifier, planet: PlanetOutcome, notes: dict) -> dict:
@@ -331,4 +288,6 @@ def planet_estimates(identifier, planet: PlanetOutcome, notes: dict) -> dict:
     if "planet fault and eccentricity" in planet.fits:
         view["both"] = planet.fits["planet fault and eccentricity"]
     verdict = "both" if planet.verdict == "planet fault and eccentricity" else "localized fault"
-    return gear_estimates(identifier, verdict, view, fit, "planet", tooth, notes)
+    out = condition_estimates(identifier, verdict, view, notes)
+    out["fault_tooth"] = tooth
+    return out

@@ -26,7 +26,7 @@ from .uncertainty import (
     interval,
     linear_detection_limit,
 )
-from .unknowns import NUISANCE_UNKNOWNS, UNITS, bounds_of
+from .unknowns import FAULT_LOSSES, NUISANCE_UNKNOWNS, UNITS, bounds_of, fault_loss_of
 
 __all__ = ["adequacy", "canonical_fault_and_phase", "condition_estimates", "symmetry_of"]
 
@@ -133,9 +133,12 @@ def _fitted(fits, name):
 
 def _loss(verdict, fits, notes) -> Estimate:
     sel = fits[verdict]
-    if "stiffness_loss" in sel.unknowns:
-        value, std = sel.values["stiffness_loss"], sel.std["stiffness_loss"]
+    name = fault_loss_of(sel.unknowns)
+    if name is not None:
+        value, std = sel.values[name], sel.std.get(name, math.inf)
         ok = math.isfinite(std)
+        gear = next(g for g, n in FAULT_LOSSES.items() if n == name)
+        tooth = "tooth's" if gear == "sun" else f"{gear} tooth's"
         return Estimate(
             "tooth_stiffness_loss",
             value,
@@ -143,14 +146,16 @@ def _loss(verdict, fits, notes) -> Estimate:
             interval(value, std, 0.0, 1.0),
             "-",
             ok,
-            f"fraction of the faulty tooth's pair stiffness lost, from the {verdict!r} model"
+            f"fraction of the faulty {tooth} pair stiffness lost, from the "
+            f"{sel.candidate!r} model"
             + ("" if ok else "; not identifiable: the Jacobian does not see it"),
         )
     wider = "localized fault" if verdict == "healthy" else "both"
     fault = _fitted(fits, wider)
     upper = math.nan
-    if fault is not None and math.isfinite(fault.std.get("stiffness_loss", math.nan)):
-        upper = max(fault.values["stiffness_loss"], 0.0) + Z95 * fault.std["stiffness_loss"]
+    wider_loss = None if fault is None else fault_loss_of(fault.unknowns)
+    if wider_loss is not None and math.isfinite(fault.std.get(wider_loss, math.nan)):
+        upper = max(fault.values[wider_loss], 0.0) + Z95 * fault.std[wider_loss]
     elif notes.get("loss_signatures"):
         best = max(notes["tooth_scores"], key=notes["tooth_scores"].get)
         upper = linear_detection_limit(

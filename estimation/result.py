@@ -349,8 +349,10 @@ class IdentificationResult:
     explanations : tuple of dict
         When no candidate is adequate: the structural values that, freed, would lower the
         chi-square most (:func:`.baseline_fold.explaining_values`).
-    fault_gear : {'sun', 'ring'} or None
+    fault_gear : {'sun', 'ring', 'planet'} or None
         The gear of the selected candidate's tooth fault (None: no fault, or inconclusive).
+    gears_fitted : tuple of str
+        The gears whose tooth faults were among the fitted candidates.
     notes : dict
         What was done beside the sun's candidates (``ring_candidates``: fitted, or why not).
     """
@@ -378,6 +380,7 @@ class IdentificationResult:
     baseline: dict | None = None
     explanations: tuple = ()
     fault_gear: str | None = None
+    gears_fitted: tuple = ("sun",)
     notes: dict = field(default_factory=dict)
 
     @property
@@ -417,6 +420,7 @@ class IdentificationResult:
             "converged": True,
             "mode": self.mode,
             "fault_gear": self.fault_gear,
+            "gears_fitted": list(self.gears_fitted),
             "identification_notes": {
                 k: v if v is None or isinstance(v, int) else str(v) for k, v in self.notes.items()
             },

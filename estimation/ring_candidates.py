@@ -36,24 +36,18 @@ eccentricity is fitted where each is seen alone (its criterion below the healthy
 from __future__ import annotations
 
 import dataclasses
-import logging
 import math
 
 import numpy as np
 
-from planetias.model.affine_form import AffineForm
-from planetias.model.dynamics import PARAMETER_NAMES, PlanetaryModel
+from planetias.model.dynamics import PARAMETER_NAMES
 from planetias.model.fault_timing import excitation_lines, ring_tooth_offsets
 
 from .candidates import RING_CANDIDATES, Ladder, Start
 from .data import period_scatter_noise
-from .fit import PeriodicResiduals
-from .prediction import PeriodicPrediction
 from .reporting import condition_estimates
 from .result import Estimate
 from .starts import tooth_scores
-from .uncertainty import interval
-from .unknowns import FAULT_LOSSES, EstimationProblem
 
 __all__ = [
     "RING_VERDICTS",
@@ -61,7 +55,6 @@ __all__ = [
     "RingOutcome",
     "cannot_win",
     "criterion_of",
-    "gear_estimates",
     "ring_estimates",
     "ring_tooth_classes",
     "sun_fits_over",
@@ -69,8 +62,6 @@ __all__ = [
 
 RING_VERDICTS = {c.name: c.verdict for c in RING_CANDIDATES}
 """The verdict each ring candidate stands for."""
-
-log = logging.getLogger(__name__)
 
 MIN_PERIODS = 2
 """Whole ring periods a record must hold for the ring's candidates [-]: with one, every
@@ -179,15 +170,11 @@ class RingLadder(Ladder):
         average = data.periodic_average(self.lines)
         scatter = max(period_scatter_noise(data, average), 1e-12 * float(np.mean(data.speed)))
         super().__init__(identifier, average, min(noise, scatter), floor, {}, progress)
-        self.prediction = ring_prediction(identifier)
+        self.prediction = identifier.gear_prediction("ring")
         self.classes = ring_tooth_classes(g, identifier.carrier_symmetric)
         # scored as if symmetric (a carrier's position errors of a few hundredths of a degree
         # barely part a class's teeth), and every tooth of the best classes fitted
         self.scored = ring_tooth_classes(g, True)
-
-    def residuals(self, unknowns, values) -> PeriodicResiduals:
-        problem = EstimationProblem(self.prediction.model, self.identifier.ppr, unknowns, values)
-        return PeriodicResiduals(problem, self.prediction, self.average, self.noise, self.floor)
 
     def scores(self, fit) -> list:
         """Every ring tooth class scored against ``fit``'s residual over the ring's period."""
@@ -253,25 +240,6 @@ class RingLadder(Ladder):
         return [from_ecc, from_fault]
 
 
-def ring_prediction(identifier) -> PeriodicPrediction:
-    """The prediction over the ring's period with a model that holds the ring's fault, at the
-    sun prediction's resolution; built once per identifier."""
-    cached = getattr(identifier, "_ring_prediction", None)
-    if cached is not None:
-        return cached
-    g = identifier.model.params.gearset
-    model = PlanetaryModel(identifier.model.params, fault_locations=("ring",))
-    prediction = PeriodicPrediction(
-        model,
-        identifier.ppr,
-        identifier.prediction.substeps,
-        AffineForm(model),
-        lines=excitation_lines(g, identifier.ppr, sun=True, ring=True),
-    )
-    identifier._ring_prediction = prediction
-    return prediction
-
-
 @dataclasses.dataclass(frozen=True)
 class RingOutcome:
     """The ring's candidates of one identification.
@@ -299,31 +267,8 @@ def ring_estimates(identifier, name: str, ring: RingOutcome, notes: dict) -> dic
     view["localized fault"] = ring.fits["ring fault"]
     if "ring fault and eccentricity" in ring.fits:
         view["both"] = ring.fits["ring fault and eccentricity"]
-    selected = ring.fits[name]
-    tooth = _ring_tooth(identifier, selected, ring.ladder.classes)
-    return gear_estimates(identifier, RING_VERDICTS[name], view, selected, "ring", tooth, notes)
-
-
-def gear_estimates(identifier, verdict, view, selected, gear, tooth, notes) -> dict:
-    """:func:`.reporting.condition_estimates` of ``verdict`` over the fits ``view``, with the
-    loss that of ``selected``'s fault on ``gear`` and the tooth estimate ``tooth``."""
-    out = condition_estimates(identifier, verdict, view, notes)
-    name = FAULT_LOSSES[gear]
-    value = selected.values[name]
-    std = selected.std.get(name, math.inf)
-    ok = math.isfinite(std)
-    out["tooth_stiffness_loss"] = Estimate(
-        "tooth_stiffness_loss",
-        value,
-        std,
-        interval(value, std, 0.0, 1.0),
-        "-",
-        ok,
-        f"fraction of the faulty {gear} tooth's pair stiffness lost, from the "
-        f"{selected.candidate!r} model"
-        + ("" if ok else "; not identifiable: the Jacobian does not see it"),
-    )
-    out["fault_tooth"] = tooth
+    out = condition_estimates(identifier, RING_VERDICTS[name], view, notes)
+    out["fault_tooth"] = _ring_tooth(identifier, ring.fits[name], ring.ladder.classes)
     return out
 
 

@@ -39,7 +39,6 @@ __all__ = [
     "CONDITION_UNKNOWNS",
     "DEFAULT_NUISANCE",
     "FAULT_LOSSES",
-    "FAULT_TEETH",
     "MAX_ECCENTRICITY",
     "MAX_OFFSET",
     "NUISANCE_UNKNOWNS",
@@ -48,6 +47,7 @@ __all__ = [
     "EstimationProblem",
     "Unknown",
     "bounds_of",
+    "fault_loss_of",
 ]
 
 CONDITION_UNKNOWNS = ("stiffness_loss", "eccentricity_a", "eccentricity_b")
@@ -60,12 +60,11 @@ FAULT_LOSSES = {
 }
 """The loss unknown of a fault on each gear the candidates fit."""
 
-FAULT_TEETH = {
-    "sun": "fault_tooth",
-    "ring": "ring_fault_tooth",
-    "planet": "planet_fault_tooth",
-}
-"""The model parameter that places each gear's faulty tooth (fixed in each fit)."""
+
+def fault_loss_of(names):
+    """The fault loss among ``names`` (:data:`FAULT_LOSSES`; None: no fault)."""
+    return next((n for n in FAULT_LOSSES.values() if n in names), None)
+
 
 OFFSET_UNKNOWNS = ("eccentricity_offset_a", "eccentricity_offset_b")
 """The sun offset's transmission error ``e (cos, sin)(phase)`` [m]."""

@@ -67,12 +67,7 @@ def locate_identified_fault(doc: dict, prepared) -> dict:
     doc["fault_planet"] = None
     fitted = doc.get("fault_gear")
     notes = doc.get("identification_notes", {})
-    fitted_gears = [
-        gear
-        for gear in ("ring", "planet")
-        if str(notes.get(f"{gear}_candidates", "")).startswith("fitted")
-    ]
-    holds = ("sun", *fitted_gears)
+    holds = tuple(doc.get("gears_fitted", ("sun",)))
     if fitted == "planet" and notes.get("fault_planet") is not None:
         doc["fault_planet"] = int(notes["fault_planet"])
     elif fitted == "planet":
