@@ -36,6 +36,7 @@ from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
 from .candidates import Ladder
 from .data import MeasuredIAS, RecordingError, assess_recording
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
+from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
@@ -127,14 +128,18 @@ class Identifier:
     def gear_prediction(self, gear: str) -> PeriodicPrediction:
         """The prediction over the excitation period of a fault on ``gear`` (``ring`` or
         ``planet``) beside the sun's, with a model that holds that fault, at the sun
-        prediction's resolution; built once (ValueError: not a whole number of lines)."""
+        prediction's resolution (the planet's on one planet period where it can be:
+        :mod:`.period_prediction`); built once (ValueError: not a whole number of lines)."""
         if gear not in self._gear_predictions:
             g = self.model.params.gearset
             lines = excitation_lines(g, self.ppr, sun=True, **{gear: True})
             model = PlanetaryModel(self.model.params, fault_locations=(gear,))
-            self._gear_predictions[gear] = PeriodicPrediction(
+            prediction = PeriodicPrediction(
                 model, self.ppr, self.prediction.substeps, AffineForm(model), lines=lines
             )
+            if gear == "planet":  # on one planet period wherever nothing turns with the sun
+                prediction = PlanetPeriodPrediction(prediction)
+            self._gear_predictions[gear] = prediction
         return self._gear_predictions[gear]
 
     def reference(self, data: MeasuredIAS) -> dict:

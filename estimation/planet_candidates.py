@@ -10,13 +10,15 @@ fault (``fault_locations=("planet",)``) and its exact collocation sensitivities,
 with the sun's candidates on the same observation (their prediction repeated, as for the ring:
 :func:`.ring_candidates.sun_fits_over`).
 
-One evaluation over the period is 31 sun periods of work (3.4 s on the paper's set, the 31
-teeth's signatures 17.5 s and 2 GB), so the candidate is fitted only where the record says a
-planet-periodic signal is there (:func:`scatter_excess`: intervals a sun period apart differ
-by more than intervals a planet period apart). Such a signal is also why the sun's noise
-estimate is too large on a planet fault (4.25e-3 against 2.84e-3 rad/s over the planet's
-period for a 0.27 loss at 0.002 rad/s and 10 ns, where the encoder's artefacts alone give
-2.8e-3), and why the sun's candidates read it ``healthy``.
+The fault alone repeats over one planet period, so its fits are computed there and read at
+every line of the long period (:mod:`.period_prediction`: 0.3 s for the IAS, 0.4 s with a
+Jacobian of six directions, against 7 s and 10 s on the long period's lines); beside an
+eccentricity the long period's line grid is needed, 31 sun periods of work. The candidate is
+fitted only where the record says a planet-periodic signal is there (:func:`scatter_excess`:
+intervals a sun period apart differ by more than intervals a planet period apart). Such a
+signal is also why the sun's noise estimate is too large on a planet fault (4.25e-3 against
+2.84e-3 rad/s over the planet's period for a 0.27 loss at 0.002 rad/s and 10 ns, where the
+encoder's artefacts alone give 2.8e-3), and why the sun's candidates read it ``healthy``.
 
 The noise is the scatter of the phases that hold two intervals. On identical, equally spaced
 planets the carrier cannot tell which planet is faulty (planet ``i``'s tooth ``t`` is planet

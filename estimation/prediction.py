@@ -103,6 +103,11 @@ class PeriodicPrediction:
         """Collocation steps per encoder line."""
         return self.collocation.substeps
 
+    @property
+    def form(self):
+        """The model's affine form (its structure directions are this prediction's)."""
+        return self.collocation.form
+
     def solve(self, p: np.ndarray, encoder_offset: float):
         """The periodic solution at ``p`` with the encoder at ``encoder_offset`` [rad]."""
         p = np.asarray(p, dtype=float)

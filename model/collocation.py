@@ -179,9 +179,22 @@ class LineCollocation:
         Gauss-Legendre stages s.
     form : AffineForm, optional
         The model's affine form (built when not given; share it between grids).
+    line_angle : float, optional
+        Angle of one "line" of the grid [rad] (default ``2 pi / ppr``, the encoder's); a grid
+        over a period that is not whole encoder lines uses its own
+        (:mod:`.period_collocation`).
     """
 
-    def __init__(self, model, ppr: int, lines: int, substeps: int = 2, stages: int = 5, form=None):
+    def __init__(
+        self,
+        model,
+        ppr: int,
+        lines: int,
+        substeps: int = 2,
+        stages: int = 5,
+        form=None,
+        line_angle: float | None = None,
+    ):
         for name, value in (("ppr", ppr), ("lines", lines), ("substeps", substeps)):
             if isinstance(value, bool) or int(value) != value or value < 1:
                 raise ValueError(f"{name}={value!r} must be a positive integer")
@@ -189,7 +202,9 @@ class LineCollocation:
         self.form = AffineForm(model) if form is None else form
         self.tableau = GaussLegendre.of(stages)
         self.ppr, self.lines, self.substeps = int(ppr), int(lines), int(substeps)
-        self.line_angle = 2.0 * math.pi / self.ppr
+        self.line_angle = 2.0 * math.pi / self.ppr if line_angle is None else float(line_angle)
+        if not (math.isfinite(self.line_angle) and self.line_angle > 0.0):
+            raise ValueError(f"line_angle={line_angle!r} must be a positive angle [rad]")
         self.h = self.line_angle / self.substeps
         self.n = model.n_states
         self.nq = self.n // 2
@@ -366,6 +381,11 @@ class LineCollocation:
         ``directions`` holds parameter names (:data:`~.dynamics.PARAMETER_NAMES`),
         :data:`~.affine_form.ANGLE` and :class:`~.affine_form.StiffnessDirection` objects.
         """
+        return self.stage_changes(solution, directions)[0]
+
+    def stage_changes(self, solution: PeriodicSolution, directions) -> tuple:
+        """The steps' sources (:meth:`step_sources`), the stage velocities' change at fixed
+        step states (N, s, nq, D), the stage velocities (N, s, nq) and ``d alpha`` (D,)."""
         maps = solution.maps
         tab, h, nq, s = self.tableau, self.h, self.nq, self.tableau.stages
         steps = self.steps
@@ -384,7 +404,7 @@ class LineCollocation:
         sources[:, :nq] = (h * maps.alpha) * np.tensordot(tab.b, dyv, axes=(0, 1))
         sources[:, :nq] += h * np.tensordot(tab.b, yv, axes=(0, 1))[..., None] * d_alpha
         sources[:, nq:] = np.tensordot(tab.d, dyv, axes=(0, 1))
-        return sources
+        return sources, dyv, yv, d_alpha
 
     def _parts_derivative(self, maps: StepMaps):
         if maps.parts_derivative is None:
@@ -427,7 +447,10 @@ class LineCollocation:
         ``periodic``: of the periodic orbit (its start moves with the parameters); else of the
         states from a fixed start.
         """
-        sources = self.step_sources(solution, directions)
+        return self.sensitivities_from(solution, self.step_sources(solution, directions), periodic)
+
+    def sensitivities_from(self, solution: PeriodicSolution, sources, periodic: bool = True):
+        """:meth:`sensitivities` from the steps' sources (N, 2n, D) of :meth:`step_sources`."""
         maps = solution.maps
         sub = self.substeps
         r = maps.r_step.reshape(self.lines, sub, self.n, self.n)
