@@ -82,10 +82,10 @@ class TunedUncertainty:
         }
 
 
-def _log_directions(identifier, p, names) -> list:
+def _log_directions(identifier, p, names, prediction) -> list:
     """The model's directions per unit of each value's log-ratio, at ``p``."""
     model = identifier.model
-    form = identifier.prediction.collocation.form
+    form = prediction.form
     params = model.params
     out = []
     for name in names:
@@ -98,15 +98,17 @@ def _log_directions(identifier, p, names) -> list:
     return out
 
 
-def _weighted_jacobians(identifier, fit, average, noise, floor, names):
-    """The fit's weighted Jacobian in its physical unknowns and that of ``names``' log-ratios."""
+def _weighted_jacobians(identifier, fit, average, noise, floor, names, prediction=None):
+    """The fit's weighted Jacobian in its physical unknowns and that of ``names``' log-ratios
+    (``prediction``: the fit's, default the identifier's over the sun's period)."""
+    prediction = identifier.prediction if prediction is None else prediction
     p = np.array([fit.values[n] for n in PARAMETER_NAMES])
     offset = float(fit.values.get("encoder_offset", 0.0))
     weights = 1.0 / np.sqrt(noise**2 / average.counts + floor**2)
     own = [u for u in fit.unknowns if u != "ias_offset"]
-    extra = _log_directions(identifier, p, names)
+    extra = _log_directions(identifier, p, names, prediction)
     directions = [model_direction(u) for u in own] + [d for d, _ in extra]
-    _, d = identifier.prediction.jacobian(p, offset, directions)
+    _, d = prediction.jacobian(p, offset, directions)
     fit_columns = np.zeros((average.lines, len(fit.unknowns)))
     for i, u in enumerate(own):
         fit_columns[:, fit.unknowns.index(u)] = d[:, i]
@@ -116,9 +118,11 @@ def _weighted_jacobians(identifier, fit, average, noise, floor, names):
     return weights[:, None] * fit_columns, weights[:, None] * tuned_columns, weights, p, offset
 
 
-def fold_tuned(identifier, fit, tuned: TunedUncertainty, average, noise, floor):
+def fold_tuned(identifier, fit, tuned: TunedUncertainty, average, noise, floor, prediction=None):
     """``fit`` with the tuned values' uncertainty in its covariance (see the module notes);
-    unchanged when it did not converge or fits every tuned value itself."""
+    unchanged when it did not converge or fits every tuned value itself. ``prediction`` is
+    the fit's (default the identifier's, over the sun's period; a ring's or a planet's fit
+    over its own period passes its ladder's, with that ladder's ``average``)."""
     import dataclasses
 
     from .uncertainty import correlation
@@ -130,7 +134,9 @@ def fold_tuned(identifier, fit, tuned: TunedUncertainty, average, noise, floor):
         return fit
     names = [tuned.names[i] for i in keep]
     sigma = tuned.covariance[np.ix_(keep, keep)]
-    j_fit, j_tuned, *_ = _weighted_jacobians(identifier, fit, average, noise, floor, names)
+    j_fit, j_tuned, *_ = _weighted_jacobians(
+        identifier, fit, average, noise, floor, names, prediction
+    )
     gain = np.linalg.pinv(j_fit.T @ j_fit) @ (j_fit.T @ j_tuned)
     cov = np.asarray(fit.covariance) + gain @ sigma @ gain.T
     finite = np.isfinite(np.diag(np.asarray(fit.covariance)))

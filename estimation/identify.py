@@ -233,7 +233,28 @@ class Identifier:
         planet = None
         if self.settings.mode == "periodic" and "planet" in self.settings.fault_gears:
             planet = planet_outcome(self, data, fits, noise, floor, notes)
+        if self.baseline is not None:  # the ring's and planet's fits over their own periods
+            ring = ring and dataclasses.replace(ring, fits=self._folded(ring.ladder, ring.fits))
+            planet = planet and dataclasses.replace(
+                planet, fits=self._folded(planet.ladder, planet.fits)
+            )
         return self._conclude(fits, quality, notes, began, average, floor, ring, planet)
+
+    def _folded(self, ladder, fits: dict) -> dict:
+        """``fits`` of ``ladder`` (a ring's or a planet's, over its own period) with the
+        baseline's uncertainty in their covariance (:func:`.baseline_fold.fold_tuned`)."""
+        return {
+            k: fold_tuned(
+                self,
+                f,
+                self.baseline,
+                ladder.average,
+                ladder.noise,
+                ladder.floor,
+                ladder.prediction,
+            )
+            for k, f in fits.items()
+        }
 
     def _ring(self, data, fits, noise, floor, notes, progress):
         """The ring's candidates (:mod:`.ring_candidates`), or None with the reason in

@@ -166,3 +166,29 @@ def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet():
     assert abs(doc["eccentricity_depth"]["value"] - 0.5) < 0.02
     assert abs((doc["eccentricity_phase_deg"]["value"] - 71.0 + 60.0) % 120.0 - 60.0) < 2.0
     assert doc["adequacy"]["adequate"]
+
+
+@pytest.mark.slow
+def test_a_baseline_s_uncertainty_widens_the_ring_s_interval(recorded):
+    """Against a tuned scenario the ring's loss interval holds the tuned values'
+    uncertainty, as the sun's does (estimation/baseline_fold.py): the pin stiffness, known to
+    15 %, moves a tooth's signature. (The planet's fits fold it the same way, through their
+    own prediction: tests/estimation/test_period_prediction.py checks its structure
+    directions.)"""
+    from planetias.estimation import Identifier
+    from planetias.estimation.baseline_fold import TunedUncertainty
+
+    overrides = ("condition.ring_fault.stiffness_loss=0.33",)
+    data, _, _ = recorded("paper/ring_fault", overrides, noise=0.001, jitter=5e-9, seed=23)
+    healthy = planetias.load_scenario("paper/healthy")
+    tuned = TunedUncertainty(["planet_pin_stiffness"], [[0.15**2]], "a test's baseline")
+    bare = Identifier(healthy.parameters, healthy.simulation, 2500).identify(data)
+    against = Identifier(
+        healthy.parameters, healthy.simulation, 2500, IdentificationSettings(), tuned
+    ).identify(data)
+    for result in (bare, against):
+        assert result.fault_gear == "ring" and result.verdict == "localized fault"
+    loss, plain = (r.estimates["tooth_stiffness_loss"] for r in (against, bare))
+    assert loss.value == plain.value  # the fit is the same; only its covariance gains
+    assert loss.std > 1.05 * plain.std, (loss.std, plain.std)
+    assert against.baseline["report"] == "a test's baseline"
