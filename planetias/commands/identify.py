@@ -98,8 +98,8 @@ def register(subparsers: Any) -> None:
         "--fault-gears",
         metavar="LIST",
         help="comma-separated gears whose tooth faults are candidates (default sun,ring,planet;"
-        " sun always; a planet's fit holds 7.75 turns: minutes and GBs on a translational "
-        "model)",
+        " sun always; a planet's fault beside an eccentricity is fitted over 7.75 turns: "
+        "minutes on a translational model)",
     )
     parser.add_argument(
         "--max-iterations",
