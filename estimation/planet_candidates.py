@@ -243,7 +243,11 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
             f"above {threshold:.4g})"
         )
         return None
-    ladder = PlanetLadder(identifier, data, noise, floor)
+    try:  # its noise, or the planet period's grid, may not be had (said, not raised)
+        ladder = PlanetLadder(identifier, data, noise, floor)
+    except ValueError as error:
+        notes["planet_candidates"] = f"not fitted: {error}"
+        return None
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
     fit, _ = ladder.fit(rescored["healthy"])

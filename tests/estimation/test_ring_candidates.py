@@ -140,6 +140,23 @@ def test_the_noise_over_the_planets_period_ignores_what_repeats_over_it():
     assert abs(paired_scatter_noise(planet, average) / 2e-3 - 1.0) < 0.05
 
 
+def test_a_planet_candidate_that_cannot_be_built_is_said_not_raised(identifier, monkeypatch):
+    """Where the planet's ladder cannot be had (its noise, or a planet period's grid that
+    does not resolve), identify goes on with the other gears and says why."""
+    from planetias.estimation import planet_candidates
+
+    def refuse(*args, **kwargs):
+        raise ValueError("the planet period's grid did not resolve this model's IAS")
+
+    monkeypatch.setattr(planet_candidates, "PlanetLadder", refuse)
+    planet = _record(lambda k: _ringing(np.mod(k * 84 / 2500, 31)))
+    notes = {}
+    assert planet_candidates.planet_outcome(identifier, planet, {}, 2e-3, 0.0, notes) is None
+    assert notes["planet_candidates"] == (
+        "not fitted: the planet period's grid did not resolve this model's IAS"
+    )
+
+
 @pytest.mark.slow
 def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet():
     over = dict(
