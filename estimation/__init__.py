@@ -24,18 +24,17 @@ from .baseline import BaselineFitter
 from .baseline_inputs import BaselineRecord, BaselineSettings
 from .baseline_result import BaselineResult
 from .candidates import CANDIDATES, Candidate
-from .data import (
-    MeasuredIAS,
-    PeriodicAverage,
+from .data import MeasuredIAS, PeriodicAverage
+from .fit import FitOutcome, PeriodicResiduals, SolverSettings, solve
+from .identify import Identifier, identify
+from .observation import EncoderObservation
+from .prediction import PeriodicPrediction, lines_per_period
+from .recording_quality import (
     RecordingError,
     RecordingMismatchError,
     RecordingQuality,
     assess_recording,
 )
-from .fit import FitOutcome, PeriodicResiduals, SolverSettings, solve
-from .identify import Identifier, identify
-from .observation import EncoderObservation
-from .prediction import PeriodicPrediction, lines_per_period
 from .result import (
     Adequacy,
     CandidateFit,

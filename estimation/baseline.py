@@ -44,10 +44,10 @@ from planetias.model.structure import (
 from .baseline_inputs import MAX_RATIO, PARAMETER_CANDIDATES, BaselineRecord, BaselineSettings
 from .baseline_result import BaselineResult, RecordFit, TunedValue, UntoldValue
 from .baseline_selection import classify
-from .data import RecordingError, assess_recording
 from .fit import solve
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
+from .recording_quality import RecordingError, assess_recording
 
 __all__ = ["BaselineFitter"]
 

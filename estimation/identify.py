@@ -3,8 +3,8 @@
 The sequence (periodic mode; the multiple-shooting mode refits each candidate on the whole
 record afterwards):
 
-1. the recording's quality (:func:`.data.assess_recording`): too short or too noisy stops
-   here, with the figures behind it; a recording of another gear set is refused;
+1. the recording's quality (:func:`.recording_quality.assess_recording`): too short or too
+   noisy stops here, with the figures behind it; a recording of another gear set is refused;
 2. the start: speed from the mean IAS, the whole-line alignment, the mesh stiffness factor and
    the load by a coarse search (:func:`.preparation.coarse_search`);
 3. the candidates, each fitted from the ones before it (:class:`.candidates.Ladder`);
@@ -34,12 +34,13 @@ from planetias.model.parameters import Condition
 
 from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
 from .candidates import Ladder
-from .data import MeasuredIAS, RecordingError, assess_recording
+from .data import MeasuredIAS
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
 from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
+from .recording_quality import RecordingError, assess_recording
 from .reporting import adequacy, condition_estimates, symmetry_of
 from .result import ConvergenceError, IdentificationResult
 from .ring_candidates import (

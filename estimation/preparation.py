@@ -17,7 +17,8 @@ import numpy as np
 from planetias.diagnostics import check_gear_orders
 from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES
 
-from .data import MeasuredIAS, RecordingMismatchError
+from .data import MeasuredIAS
+from .recording_quality import RecordingMismatchError
 
 __all__ = ["FACTOR_GRID", "FACTOR_RANGE", "check_gear_set", "coarse_search", "model_floor"]
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .data import RecordingQuality
+from .recording_quality import RecordingQuality
 
 __all__ = [
     "Adequacy",
