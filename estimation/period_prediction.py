@@ -26,7 +26,7 @@ from planetias.model.dynamics import PARAMETER_INDEX
 from planetias.model.fault_timing import excitation_period
 from planetias.model.period_collocation import PeriodCollocation
 
-from .prediction import RESOLUTION_TOLERANCE, by_phase, model_direction
+from .prediction import RESOLUTION_TOLERANCE, by_phase, meaningful, model_direction
 
 __all__ = ["SUN_FIXED", "PlanetPeriodPrediction", "choose_steps_per_line"]
 
@@ -119,17 +119,13 @@ class PlanetPeriodPrediction:
         self._cache = (key, (solution, offset))
         return solution, offset
 
-    def _meaningful(self, solution) -> bool:
-        stiff = solution.maps.excitations.k
-        return bool(np.all(np.isfinite(solution.states)) and solution.stable and stiff.min() > 0)
-
     def ias(self, p: np.ndarray, encoder_offset: float = 0.0) -> np.ndarray:
         """Predicted IAS by phase (L,) [rad/s]; NaN as :meth:`.PeriodicPrediction.ias`."""
         p = np.asarray(p, dtype=float)
         if not self.on_period(p):
             return self.full.ias(p, encoder_offset)
         solution, offset = self._solve(p, encoder_offset)
-        if not self._meaningful(solution):
+        if not meaningful(solution):
             return np.full(self.lines, np.nan)
         states = self.grid.states(solution)
         return by_phase(self.observation.ias(states, p, offset + self._line_angles))

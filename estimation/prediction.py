@@ -59,6 +59,13 @@ def model_direction(name: str):
     return ANGLE if name == "encoder_offset" else name
 
 
+def meaningful(solution) -> bool:
+    """Whether a periodic solution means anything: finite, stable, and every mesh stiffness
+    positive at its nodes (Eq. 14's depth below 1)."""
+    stiff = solution.maps.excitations.k
+    return bool(np.all(np.isfinite(solution.states)) and solution.stable and stiff.min() > 0)
+
+
 def by_phase(values: np.ndarray) -> np.ndarray:
     """Intervals ending at lines 1..L reordered by phase ``line mod L`` (axis 0)."""
     return np.concatenate([values[-1:], values[:-1]])
@@ -129,8 +136,7 @@ class PeriodicPrediction:
         stiffness that is not positive somewhere (Eq. 14's depth at 1 or more), or no stable
         periodic orbit."""
         solution = self.solve(p, encoder_offset)
-        stiff = solution.maps.excitations.k
-        if not (np.all(np.isfinite(solution.states)) and solution.stable and stiff.min() > 0):
+        if not meaningful(solution):
             return np.full(self.lines, np.nan)
         ias = self.observation.ias(solution.states, p, self.angles(encoder_offset))
         return by_phase(ias)
