@@ -158,7 +158,21 @@ def test_a_planet_candidate_that_cannot_be_built_is_said_not_raised(identifier, 
 
 
 @pytest.mark.slow
-def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet():
+def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet(monkeypatch):
+    """Also: the joint fit starts on the eccentricity's phase branch it ends on. The sun's
+    fit tells the phase modulo 120 deg only, and beside planet 0's tooth (the carrier cannot
+    tell which planet) the branches differ; on this record the sun's branch is 120 deg off."""
+    from planetias.estimation.planet_candidates import PlanetLadder
+
+    started = {}
+    run = PlanetLadder.run
+
+    def recording_run(self, name, starts):
+        if name == "planet fault and eccentricity":
+            started.setdefault("values", [dict(st.values) for st in starts])
+        return run(self, name, starts)
+
+    monkeypatch.setattr(PlanetLadder, "run", recording_run)
     over = dict(
         BENCH_ENCODER,
         **{
@@ -183,6 +197,11 @@ def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet():
     assert abs(doc["eccentricity_depth"]["value"] - 0.5) < 0.02
     assert abs((doc["eccentricity_phase_deg"]["value"] - 71.0 + 60.0) % 120.0 - 60.0) < 2.0
     assert doc["adequacy"]["adequate"]
+    fitted = doc["fits"]["planet fault and eccentricity"]["values"]
+    end = np.angle(fitted["eccentricity_a"] + 1j * fitted["eccentricity_b"], deg=True)
+    for values in started["values"]:
+        begin = np.angle(values["eccentricity_a"] + 1j * values["eccentricity_b"], deg=True)
+        assert abs((begin - end + 180.0) % 360.0 - 180.0) < 20.0
 
 
 @pytest.mark.slow
