@@ -35,6 +35,7 @@ import numpy as np
 
 from planetias.model.fault_timing import excitation_lines
 
+from .beside_starts import beside_starts
 from .candidates import Ladder, Start
 from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
@@ -129,62 +130,15 @@ class PlanetLadder(Ladder):
 
     def fit_beside(self, fault, ecc) -> CandidateFit:
         """The planet fault beside the eccentricity: from each fit with the other's effect,
-        the eccentricity on the phase branch that pairs with the fault's planet
-        (:meth:`phase_branch`)."""
-        mech = self.identifier.mechanism
-        size, phase = mech.size_and_phase(ecc.values)
-        size = min(max(size, mech.small), mech.largest)
+        on the eccentricity's phase branch that pairs with the fault's planet
+        (:func:`.beside_starts.beside_starts`)."""
         placed = {
             k: fault.values[k]
             for k in ("planet_fault_tooth", "planet_fault_planet", "planet_fault_loss")
         }
         placed["planet_fault_loss"] = min(max(placed["planet_fault_loss"], 0.02), 0.9)
-        beside = dict(ecc.values, **placed)
-        turn, cost = self.phase_branch(beside, size, phase)
-        turned = mech.values_of(size, phase + turn)
-        said = f", the eccentricity turned {math.degrees(turn):.0f} deg" if turn else ""
-        from_ecc = Start(
-            f"from the eccentricity fit{said}", fault.fault_tooth, dict(beside, **turned)
-        )
-        from_fault = Start(
-            f"from the planet fault's fit{said}", fault.fault_tooth, dict(fault.values, **turned)
-        )
-        # the start nearer the joint optimum first (the other is screened): the fault's fit
-        # has absorbed part of the eccentricity into its nuisance values, so its start is
-        # often far worse (chi-square 937,437 against 32,143 on a seed-13 benchmark record)
-        first = [from_ecc, from_fault]
-        if self.chi_square_at(from_fault.values) < cost:
-            first.reverse()
-        return self.run("planet fault and eccentricity", first)
-
-    def phase_branch(self, values: dict, size: float, phase: float) -> tuple[float, float]:
-        """The turn of the eccentricity's phase [rad] that fits best beside the fault of
-        ``values``, and the chi-square there: of the turns its own fit cannot tell apart
-        (multiples of the phase period) and, where the carrier cannot tell which planet is
-        faulty, of ``360/N`` deg.
-
-        The sun's fit places an eccentricity's phase only modulo its period; beside a fault
-        on one planet the branches differ (relabelling the planets turns the eccentricity),
-        and a fit started on the wrong one crawls to the right one along a curved valley
-        (measured: 21 iterations, 85 s, against 7 from the right branch). Each branch costs
-        one prediction.
-        """
-        ident = self.identifier
-        period = 360.0 / ident.symmetry.planets if self.planets == 1 else ident.phase_period_deg
-        count = max(1, round(360.0 / period))
-        if count == 1:
-            return 0.0, self.chi_square_at(dict(values, **ident.mechanism.values_of(size, phase)))
-        mech = ident.mechanism
-        turns = [2.0 * math.pi * k / count for k in range(count)]
-        costs = [self.chi_square_at(dict(values, **mech.values_of(size, phase + t))) for t in turns]
-        best = int(np.argmin(costs))
-        return turns[best], costs[best]
-
-    def chi_square_at(self, values: dict) -> float:
-        """The chi-square of the prediction at ``values`` (inf where it has no meaning)."""
-        res = self.residuals((), values)
-        r = res.residuals(res.problem.theta_of(values))
-        return float(r @ r) if np.all(np.isfinite(r)) else math.inf
+        starts = beside_starts(self, fault, ecc, placed, representative=self.planets == 1)
+        return self.run("planet fault and eccentricity", starts)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -43,6 +43,7 @@ import numpy as np
 from planetias.model.dynamics import PARAMETER_NAMES
 from planetias.model.fault_timing import excitation_lines, ring_tooth_offsets
 
+from .beside_starts import beside_starts
 from .candidates import RING_CANDIDATES, Ladder, Start
 from .data import period_scatter_noise
 from .reporting import condition_estimates
@@ -220,24 +221,10 @@ class RingLadder(Ladder):
         ]
 
     def _both_starts(self, fault, ecc) -> list[Start]:
-        mech = self.identifier.mechanism
-        tooth = fault.fault_tooth
-        size, phase = mech.size_and_phase(ecc.values)
-        size = min(max(size, mech.small), mech.largest)
         loss = min(max(fault.values["ring_fault_loss"], 0.02), 0.9)
-        from_ecc = Start(
-            "from the eccentricity fit",
-            tooth,
-            dict(ecc.values, ring_fault_tooth=float(tooth), ring_fault_loss=loss),
-        )
-        from_fault = Start(
-            "from the ring fault's fit",
-            tooth,
-            dict(fault.values, **mech.values_of(size, phase)),
-        )
-        if fault.chi_square < ecc.chi_square:
-            return [from_fault, from_ecc]
-        return [from_ecc, from_fault]
+        placed = {"ring_fault_tooth": float(fault.fault_tooth), "ring_fault_loss": loss}
+        symmetric = self.classes == self.scored  # the tooth stands for its class
+        return beside_starts(self, fault, ecc, placed, representative=symmetric)
 
 
 @dataclasses.dataclass(frozen=True)
