@@ -62,8 +62,36 @@ class _FakeResiduals:
         model = type("M", (), {"excitation": None})
 
 
+def _recording_starts(monkeypatch, ladder, candidate) -> dict:
+    """The values of the starts ``ladder`` gives ``candidate``'s fit, as it runs."""
+    started = {}
+    run = ladder.run
+
+    def recording_run(self, name, starts):
+        if name == candidate:
+            started.setdefault("values", [dict(st.values) for st in starts])
+        return run(self, name, starts)
+
+    monkeypatch.setattr(ladder, "run", recording_run)
+    return started
+
+
+def _assert_started_on_the_branch_it_ended(started, fitted, planets=3):
+    """Each start's eccentricity nearer the end's phase than any other branch (branches
+    ``360/N`` deg apart); without the branch choice these records start 119 and 155 deg off."""
+    end = np.angle(fitted["eccentricity_a"] + 1j * fitted["eccentricity_b"], deg=True)
+    for values in started["values"]:
+        begin = np.angle(values["eccentricity_a"] + 1j * values["eccentricity_b"], deg=True)
+        assert abs((begin - end + 180.0) % 360.0 - 180.0) < 180.0 / planets
+
+
 @pytest.mark.slow
-def test_a_ring_fault_beside_an_eccentricity_is_both_at_the_ring():
+def test_a_ring_fault_beside_an_eccentricity_is_both_at_the_ring(monkeypatch):
+    """Also: the joint fit starts on the eccentricity's phase branch it ends on (the ring
+    tooth is a representative of its class; estimation/beside_starts.py)."""
+    from planetias.estimation.ring_candidates import RingLadder
+
+    started = _recording_starts(monkeypatch, RingLadder, "ring fault and eccentricity")
     over = dict(
         BENCH_ENCODER,
         **{
@@ -86,6 +114,9 @@ def test_a_ring_fault_beside_an_eccentricity_is_both_at_the_ring():
     assert abs(doc["eccentricity_depth"]["value"] - 0.45) < 0.02
     assert abs(doc["eccentricity_phase_deg"]["value"] - 23.0) < 2.0
     assert doc["adequacy"]["adequate"]
+    _assert_started_on_the_branch_it_ended(
+        started, doc["fits"]["ring fault and eccentricity"]["values"]
+    )
     # the sun's candidates were compared on the same observation and lost by far
     by_name = {e["candidate"]: e["delta_bic"] for e in doc["evidence"]}
     assert min(by_name[n] for n in ("healthy", "localized fault", "eccentricity", "both")) > 100
@@ -164,15 +195,7 @@ def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet(monkeypatch
     tell which planet) the branches differ; on this record the sun's branch is 120 deg off."""
     from planetias.estimation.planet_candidates import PlanetLadder
 
-    started = {}
-    run = PlanetLadder.run
-
-    def recording_run(self, name, starts):
-        if name == "planet fault and eccentricity":
-            started.setdefault("values", [dict(st.values) for st in starts])
-        return run(self, name, starts)
-
-    monkeypatch.setattr(PlanetLadder, "run", recording_run)
+    started = _recording_starts(monkeypatch, PlanetLadder, "planet fault and eccentricity")
     over = dict(
         BENCH_ENCODER,
         **{
@@ -197,11 +220,9 @@ def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet(monkeypatch
     assert abs(doc["eccentricity_depth"]["value"] - 0.5) < 0.02
     assert abs((doc["eccentricity_phase_deg"]["value"] - 71.0 + 60.0) % 120.0 - 60.0) < 2.0
     assert doc["adequacy"]["adequate"]
-    fitted = doc["fits"]["planet fault and eccentricity"]["values"]
-    end = np.angle(fitted["eccentricity_a"] + 1j * fitted["eccentricity_b"], deg=True)
-    for values in started["values"]:
-        begin = np.angle(values["eccentricity_a"] + 1j * values["eccentricity_b"], deg=True)
-        assert abs((begin - end + 180.0) % 360.0 - 180.0) < 20.0
+    _assert_started_on_the_branch_it_ended(
+        started, doc["fits"]["planet fault and eccentricity"]["values"]
+    )
 
 
 @pytest.mark.slow
