@@ -8,9 +8,9 @@ tooth's class, the fault is fitted on a representative (planet 0; a ring tooth b
 ``Z_r / N``): relabelling the planets turns the eccentricity by ``360/N`` deg, so beside the
 representative one branch of the phase is right and the others are not. A fit started on a
 wrong branch crawls to the right one along a curved valley, the phase turning a few degrees
-an iteration (measured on the benchmark's seed-13 planet record: 21 iterations, 85 s, from
-chi-square 951,900; from the right branch 5 iterations; a ring record of seed 11: 20
-iterations).
+an iteration (measured on the planet test's seed-13 record, tests/estimation/
+test_ring_candidates.py: 21 iterations, 72.5 s, from chi-square 951,900; from the right
+branch 5 iterations; the ring test's seed-11 record: 20 iterations, from the right branch 8).
 
 :func:`beside_starts` tries each branch at the eccentricity fit's start (one prediction
 each), turns both starts to the best, and puts the one with the lower chi-square first (the
