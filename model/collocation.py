@@ -33,6 +33,7 @@ import numpy as np
 
 from .affine_form import ANGLE, AffineForm
 from .dynamics import PARAMETER_INDEX
+from .stacked_solve import solve_stack
 
 __all__ = [
     "ANGLE",
@@ -271,7 +272,7 @@ class LineCollocation:
             ],
             axis=2,
         )
-        solved = np.linalg.solve(g, columns)
+        solved = solve_stack(g, columns)
         u_map, v_map, w_map = solved[..., :nq], solved[..., nq:-1], solved[..., -1]
         r_step, c_step = self._assemble(u_map, v_map, w_map, alpha)
         r_line, c_line = self._lines(r_step, c_step)
@@ -397,7 +398,7 @@ class LineCollocation:
         )
         count = dz.shape[-1]
         rhs = h * (tab.a @ dz.reshape(steps, s, nq * count)).reshape(steps, s * nq, count)
-        dyv = np.linalg.solve(maps.stage_matrix, rhs)
+        dyv = solve_stack(maps.stage_matrix, rhs)
         dyv = dyv.reshape(steps, s, nq, -1)
         d_alpha = np.array([self._alpha_change(maps, d) for d in directions])
         sources = np.empty((steps, self.n, len(directions)))

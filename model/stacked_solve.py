@@ -1,0 +1,73 @@
+"""Stacks of small linear systems, solved on every core the process may use.
+
+The collocation solves one small system a step (its stage velocities, 30 x 30 on the paper's
+set, 54 x 54 on the translational one) for tens of thousands of steps an evaluation, and
+numpy's stacked ``solve`` runs them one LAPACK call after another on one core. Here the
+stack is cut into contiguous pieces solved in threads (numpy releases the GIL in its linear
+algebra loops); every matrix still goes through the same LAPACK call, so the result is bit
+for bit the one-thread one. Measured on this 2-core machine, idle: 38,750 systems of 30 with
+21 right-hand sides 0.98 s in one thread, 0.63 s in two; 5,000 of 54 with 37, 0.34 s and
+0.23 s (docs/performance.md section 3).
+
+``$PLANETIAS_THREADS`` sets the threads (a positive integer; default: the cores this process
+may run on). A process forked after the pool was made makes its own.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+__all__ = ["MIN_PER_THREAD", "solve_stack", "thread_count"]
+
+MIN_PER_THREAD = 1000
+"""Systems a thread must get for a split to pay (below, one call) [-]."""
+
+_pool: tuple[int, int, ThreadPoolExecutor] | None = None  # (pid, threads, pool)
+
+
+def thread_count() -> int:
+    """Threads for a stack: ``$PLANETIAS_THREADS``, else the cores this process may use."""
+    value = os.environ.get("PLANETIAS_THREADS")
+    if value is None or value == "":
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except AttributeError:  # not on Linux
+            return max(1, os.cpu_count() or 1)
+    try:
+        count = int(value)
+    except ValueError:
+        count = 0
+    if count < 1 or str(count) != value.strip():
+        raise ValueError(f"PLANETIAS_THREADS={value!r} must be a positive integer")
+    return count
+
+
+def _executor(threads: int) -> ThreadPoolExecutor:
+    global _pool
+    pid = os.getpid()
+    if _pool is None or _pool[0] != pid or _pool[1] != threads:
+        _pool = (pid, threads, ThreadPoolExecutor(max_workers=threads))
+    return _pool[2]
+
+
+def solve_stack(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(a, b)`` for a stack ``a`` (K, n, n) and ``b`` (K, n, m), the stack
+    cut among :func:`thread_count` threads where each gets :data:`MIN_PER_THREAD` or more
+    (any other shapes: one call)."""
+    a, b = np.asarray(a), np.asarray(b)
+    count = len(a) if a.ndim == 3 and b.ndim == 3 and len(b) == len(a) else 0
+    threads = min(thread_count(), count // MIN_PER_THREAD)
+    if threads < 2:
+        return np.linalg.solve(a, b)
+    out = np.empty(b.shape, dtype=np.result_type(a, b, np.float64))
+    edges = np.linspace(0, count, threads + 1).astype(int)
+
+    def piece(k: int) -> None:
+        part = slice(edges[k], edges[k + 1])
+        out[part] = np.linalg.solve(a[part], b[part])
+
+    list(_executor(threads).map(piece, range(threads)))  # raises what a piece raised
+    return out
