@@ -22,6 +22,8 @@ figures); this package is their public face and holds the command line.
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 from typing import Any
 
 __version__ = "0.1.0"
@@ -42,6 +44,47 @@ _RESULTS = ("Comparison", "Diagnosis", "Identification", "MeshStiffness", "Recor
 _BASELINE = ("Baseline",)
 
 __all__ = [*_API, *_RESULTS, *_BASELINE, "__version__"]
+
+
+_ROOMS = ("model", "diagnostics", "estimation", "scenarios", "infrastructure")
+
+
+def _map_rooms_of_a_source_checkout() -> None:
+    """Run from a source checkout that is not installed, import the rooms (the checkout's
+    top-level ``model/``, ``estimation/``, ...) as ``planetias.model``, ... the way
+    pyproject.toml's package-dir maps them on installing. Installed, this is never reached
+    (the rooms are found first)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.dirname(here)
+    if os.path.isdir(os.path.join(here, "model")):
+        return  # installed as a wheel: the rooms are inside
+    try:
+        with open(os.path.join(root, "pyproject.toml"), encoding="utf-8") as file:
+            if 'name = "planetias"' not in file.read():
+                return
+    except OSError:
+        return
+    rooms = {r: os.path.join(root, r) for r in _ROOMS}
+    if not all(os.path.isfile(os.path.join(d, "__init__.py")) for d in rooms.values()):
+        return
+    import importlib.abc
+    import importlib.util
+
+    class _Rooms(importlib.abc.MetaPathFinder):
+        def find_spec(self, fullname, path=None, target=None):
+            parent, _, room = fullname.partition(".")
+            if parent != __name__ or room not in rooms:
+                return None
+            return importlib.util.spec_from_file_location(
+                fullname,
+                os.path.join(rooms[room], "__init__.py"),
+                submodule_search_locations=[rooms[room]],
+            )
+
+    sys.meta_path.append(_Rooms())
+
+
+_map_rooms_of_a_source_checkout()
 
 
 def __getattr__(name: str) -> Any:

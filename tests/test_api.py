@@ -144,3 +144,30 @@ def test_plot_draws_into_given_axes(faulty_recording):
     assert faulty_recording.plot(ax=left) is figure
     assert planetias.diagnose(faulty_recording, "paper/healthy").plot(ax=right) is figure
     assert len(left.lines) == 1 and len(right.lines) == 2
+
+
+def test_a_source_checkout_imports_its_rooms_without_installing():
+    """From the checkout with nothing installed (no site, no editable finder: only the
+    checkout and the dependencies on the path), ``planetias.model`` and the other rooms are
+    the checkout's top-level folders, and importing them loads no matplotlib."""
+    import os
+    import site
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    deps = [p for p in site.getsitepackages() if os.path.isdir(p)]
+    code = (
+        "import sys, planetias.model, planetias.estimation, planetias.diagnostics, "
+        "planetias.scenarios; print(planetias.model.__file__); "
+        "print('matplotlib' in sys.modules)"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), *deps]))
+    out = subprocess.run(
+        [sys.executable, "-S", "-c", code], cwd=root, env=env, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    first, second = out.stdout.split()
+    assert Path(first) == root / "model" / "__init__.py"
+    assert second == "False"
