@@ -17,7 +17,11 @@ The states are ``x = [x_q; x_v]`` with ``x_q' = alpha x_v`` (``alpha = omega_ref
 only the velocity rows carry the stiffness, so the stage system reduces to the ``s n/2``
 stage velocities, ``G Y_v = (1 (x) I) x_v + h (a (x) I) P (1 (x) x_q) + h (a (x) I) f`` with
 ``G = I - h (a (x) Q) - h^2 alpha (a (x) I) P (a (x) I)``, ``P`` the stiffness block of
-``A`` at the stage nodes and ``Q`` its velocity block.
+``A`` at the stage nodes and ``Q`` its velocity block. With ``E = a (x) I``, ``G = E M``
+and ``M = a^-1 (x) I - h (I (x) Q) - h^2 alpha P (a (x) I)``, whose block ``(l, j)`` is a
+constant less ``h^2 alpha a_lj P_l`` (``P`` is block-diagonal, one block a stage): only ``M``
+is solved, against ``E^-1`` of the right-hand side, and building it is one scaled copy of
+the stages' ``P`` where ``G`` took a product of every block with every stage's ``P``.
 
 Accuracy (tests/model/test_collocation.py, docs/performance.md section 3): on the paper's
 faulty set at 2500 PPR, five stages at two steps a line put the carrier IAS 5e-8 rad/s rms
@@ -33,7 +37,7 @@ import numpy as np
 
 from .affine_form import ANGLE, AffineForm
 from .dynamics import PARAMETER_INDEX
-from .stacked_solve import solve_stack
+from .stacked_solve import over_blocks, solve_stack
 
 __all__ = [
     "ANGLE",
@@ -89,6 +93,12 @@ class GaussLegendre:
         return cls(s, a, b, c, np.linalg.solve(a.T, b))
 
     @property
+    def a_inverse(self) -> np.ndarray:
+        """``a^-1`` (s, s): the stage equations are solved through it (condition of ``a``:
+        28 for five stages)."""
+        return np.linalg.inv(self.a)
+
+    @property
     def sign(self) -> float:
         """``R(infinity) = (-1)^s`` of the stability function [-]."""
         return -1.0 if self.stages % 2 else 1.0
@@ -126,7 +136,7 @@ class StepMaps:
     stiffness_block: np.ndarray  # (N, s, nq, nq)
     velocity_block: np.ndarray  # (nq, nq)
     alpha: float
-    stage_matrix: np.ndarray  # (N, s nq, s nq): G of the stage velocities' equations
+    stage_matrix: np.ndarray  # (N, s nq, s nq): M of the stage equations' G = E M
     u_map: np.ndarray  # (N, s nq, nq): Y_v per x_v
     v_map: np.ndarray  # (N, s nq, nq): Y_v per x_q
     w_map: np.ndarray  # (N, s nq): Y_v of the forcing
@@ -254,27 +264,38 @@ class LineCollocation:
         force = self.form.forcing(parts, exc, velocity).reshape(steps, s, nq)
         alpha = float(parts.a0[0, nq])
         q_block = parts.a0[nq:, nq:]
-        # (a (x) I) P (a (x) I): block (i, j) = sum_l a_il a_lj P_l, as one matrix product
-        pairs = (tab.a[:, None, :] * tab.a.T[None, :, :]).reshape(s * s, s)  # [ij, l]
-        coupling = (pairs @ stiff.reshape(steps, s, nq * nq)).reshape(steps, s, s, nq, nq)
-        g = np.empty((steps, s, nq, s, nq))
-        g[:] = (-h * h * alpha) * coupling.transpose(0, 1, 3, 2, 4)
-        g = g.reshape(steps, s * nq, s * nq)
-        g += np.eye(s * nq) - h * np.kron(tab.a, q_block)
-        # G Y_v = [1 (x) I] x_v + h (a (x) I) P x_q + h (a (x) I) f: one solve, 2 nq + 1 columns
-        # (never slower than the inverse and its products; 0.7 of them on 80 x 80 systems)
-        mixed = (tab.a @ stiff.reshape(steps, s, nq * nq)).reshape(steps, s * nq, nq)
-        columns = np.concatenate(
-            [
-                np.broadcast_to(np.tile(np.eye(nq), (s, 1)), (steps, s * nq, nq)),
-                h * mixed,
-                h * (tab.a @ force).reshape(steps, s * nq, 1),
-            ],
-            axis=2,
+        # G = E M with E = a (x) I (module notes): G Y_v = R is M Y_v = E^-1 R, and
+        # E^-1 R = [a^-1 1 (x) I, h P_l, h f_l], 2 nq + 1 columns
+        a_inv = tab.a_inverse
+        constant = (np.kron(a_inv, np.eye(nq)) - h * np.kron(np.eye(s), q_block)).reshape(
+            s, nq, s, nq
         )
-        solved = solve_stack(g, columns)
+        unit = np.kron((a_inv @ np.ones(s))[:, None], np.eye(nq)).reshape(s, nq, nq)
+        weights = (h * h * alpha) * tab.a[:, None, :, None]  # (l, ., j, .)
+        m = np.empty((steps, s, nq, s, nq))
+        solved = np.empty((steps, s * nq, 2 * nq + 1))
+        ends = np.stack([tab.b, tab.d])  # the stages' sums the step's end takes
+        summed = np.empty((steps, 2, nq, 2 * nq + 1))
+
+        def block(start: int, stop: int) -> None:  # built, solved and read in the cache
+            count = stop - start
+            mb = m[start:stop]
+            np.multiply(weights, stiff[start:stop, :, :, None, :], out=mb)
+            np.subtract(constant, mb, out=mb)
+            columns = np.empty((count, s, nq, 2 * nq + 1))
+            columns[..., :nq] = unit
+            columns[..., nq:-1] = h * stiff[start:stop]
+            columns[..., -1] = h * force[start:stop]
+            z = np.linalg.solve(
+                mb.reshape(count, s * nq, s * nq), columns.reshape(count, s * nq, -1)
+            )
+            solved[start:stop] = z
+            summed[start:stop] = (ends @ z.reshape(count, s, -1)).reshape(count, 2, nq, -1)
+
+        over_blocks(block, steps)
+        m = m.reshape(steps, s * nq, s * nq)
         u_map, v_map, w_map = solved[..., :nq], solved[..., nq:-1], solved[..., -1]
-        r_step, c_step = self._assemble(u_map, v_map, w_map, alpha)
+        r_step, c_step = self._assemble(summed, alpha)
         r_line, c_line = self._lines(r_step, c_step)
         cumulative, forced = self._accumulate(r_line, c_line)
         return StepMaps(
@@ -291,33 +312,24 @@ class LineCollocation:
             stiff,
             q_block,
             alpha,
-            g,
+            m,
             u_map,
             v_map,
             w_map,
         )
 
-    def _assemble(self, u_map, v_map, w_map, alpha):
-        """Step maps ``R, r`` from the stage-velocity maps (module notes)."""
-        tab, h, nq, s = self.tableau, self.h, self.nq, self.tableau.stages
-        steps = u_map.shape[0]
-        u4 = u_map.reshape(steps, s, nq, nq)
-        v4 = v_map.reshape(steps, s, nq, nq)
-        w3 = w_map.reshape(steps, s, nq)
-        b_v, b_u = (np.tensordot(tab.b, m, axes=(0, 1)) for m in (v4, u4))
-        d_v, d_u = (np.tensordot(tab.d, m, axes=(0, 1)) for m in (v4, u4))
+    def _assemble(self, summed, alpha):
+        """Step maps ``R, r`` from the stage velocities' sums ``sum_i b_i Y_v,i`` and
+        ``sum_i d_i Y_v,i`` per ``x_v``, ``x_q`` and the forcing (N, 2, nq, 2 nq + 1)."""
+        h, nq, tab = self.h, self.nq, self.tableau
+        steps = summed.shape[0]
+        b_sum, d_sum = summed[:, 0], summed[:, 1]
         r = np.empty((steps, 2 * nq, 2 * nq))
-        r[:, :nq, :nq] = np.eye(nq) + h * alpha * b_v
-        r[:, :nq, nq:] = h * alpha * b_u
-        r[:, nq:, :nq] = d_v
-        r[:, nq:, nq:] = tab.sign * np.eye(nq) + d_u
-        c = np.concatenate(
-            [
-                h * alpha * np.tensordot(tab.b, w3, axes=(0, 1)),
-                np.tensordot(tab.d, w3, axes=(0, 1)),
-            ],
-            axis=1,
-        )
+        r[:, :nq, :nq] = np.eye(nq) + h * alpha * b_sum[..., nq:-1]
+        r[:, :nq, nq:] = h * alpha * b_sum[..., :nq]
+        r[:, nq:, :nq] = d_sum[..., nq:-1]
+        r[:, nq:, nq:] = tab.sign * np.eye(nq) + d_sum[..., :nq]
+        c = np.concatenate([h * alpha * b_sum[..., -1], d_sum[..., -1]], axis=1)
         return r, c
 
     def _lines(self, r_step, c_step):
@@ -397,14 +409,17 @@ class LineCollocation:
             [self._stage_change(maps, stages, yv, d, products) for d in directions], axis=-1
         )
         count = dz.shape[-1]
-        rhs = h * (tab.a @ dz.reshape(steps, s, nq * count)).reshape(steps, s * nq, count)
-        dyv = solve_stack(maps.stage_matrix, rhs)
-        dyv = dyv.reshape(steps, s, nq, -1)
+        # G dY_v = h E dz, so M dY_v = h dz (the step maps' notes)
+        dyv = solve_stack(maps.stage_matrix, h * dz.reshape(steps, s * nq, count))
+        dyv = dyv.reshape(steps, s, nq, count)
         d_alpha = np.array([self._alpha_change(maps, d) for d in directions])
         sources = np.empty((steps, self.n, len(directions)))
-        sources[:, :nq] = (h * maps.alpha) * np.tensordot(tab.b, dyv, axes=(0, 1))
-        sources[:, :nq] += h * np.tensordot(tab.b, yv, axes=(0, 1))[..., None] * d_alpha
-        sources[:, nq:] = np.tensordot(tab.d, dyv, axes=(0, 1))
+        ends = (np.stack([tab.b, tab.d]) @ dyv.reshape(steps, s, nq * count)).reshape(
+            steps, 2, nq, count
+        )
+        sources[:, :nq] = (h * maps.alpha) * ends[:, 0]
+        sources[:, :nq] += h * (tab.b @ yv)[..., None] * d_alpha
+        sources[:, nq:] = ends[:, 1]
         return sources, dyv, yv, d_alpha
 
     def _parts_derivative(self, maps: StepMaps):
@@ -470,23 +485,42 @@ def affine_scan(matrices: np.ndarray, offsets: np.ndarray, products: np.ndarray 
     """All partial compositions of affine maps ``z -> R_l z + W_l``, l = 0..L-1, from zero.
 
     Returns ``(P, Z)`` with ``P[l] = R_(l-1) ... R_0`` (``P[0] = I``) and ``Z[l]`` the value
-    after l maps applied to ``z_0 = 0`` (shape (L + 1, n, D) for offsets (L, n, D)), by
-    recursive doubling: ``ceil(log2 L)`` batched products instead of L sequential ones.
-    ``products`` may pass ``P`` when it is known (then only ``Z`` is computed).
+    after l maps applied to ``z_0 = 0`` (shape (L + 1, n, D) for offsets (L, n, D)).
+    ``products`` may pass ``P`` when it is known (then only ``Z`` is computed and ``P`` is
+    returned as given).
+
+    Notes
+    -----
+    In blocks of ``B = ceil(sqrt(L))`` maps: the compositions inside every block from its own
+    start (``B`` batched products across the blocks), then what enters each block (``L / B``
+    products in turn), then both combined (one batched product): three products a map,
+    against ``log2 L`` for recursive doubling (19,375 lines: 0.15 s to 0.04 s).
     """
     count, n = matrices.shape[0], matrices.shape[1]
-    want_products = products is None
-    mats = matrices.copy()
-    vals = offsets.copy()
-    shift = 1
-    while shift < count:
-        # element l composes maps l-shift+1..l with maps ..l-shift (applied first)
-        vals[shift:] = mats[shift:] @ vals[:-shift] + vals[shift:]
-        if want_products or shift * 2 < count:
-            mats[shift:] = mats[shift:] @ mats[:-shift]
-        shift *= 2
-    out_vals = np.concatenate([np.zeros((1, *offsets.shape[1:])), vals])
-    if not want_products:
-        return products, out_vals
-    out_mats = np.concatenate([np.eye(n)[None], mats])
-    return out_mats, out_vals
+    tail = offsets.shape[2:]
+    if count == 0:
+        eye = np.eye(n)[None]
+        return (eye if products is None else products), np.zeros((1, n, *tail))
+    width = math.isqrt(count - 1) + 1
+    blocks = -(-count // width)
+    pad = blocks * width - count
+    r = np.concatenate([matrices, np.broadcast_to(np.eye(n), (pad, n, n))])
+    w = np.concatenate([offsets, np.zeros((pad, n, *tail))]).reshape(blocks, width, n, -1)
+    r = r.reshape(blocks, width, n, n)
+    inner, values = np.empty_like(r), np.empty_like(w)
+    inner[:, 0], values[:, 0] = r[:, 0], w[:, 0]
+    for j in range(1, width):  # inside every block at once
+        values[:, j] = r[:, j] @ values[:, j - 1] + w[:, j]
+        inner[:, j] = r[:, j] @ inner[:, j - 1]
+    enter = np.empty((blocks, n, n))
+    entering = np.zeros((blocks, n, w.shape[-1]))
+    enter[0] = np.eye(n)
+    for k in range(1, blocks):  # the blocks in turn
+        enter[k] = inner[k - 1, -1] @ enter[k - 1]
+        entering[k] = inner[k - 1, -1] @ entering[k - 1] + values[k - 1, -1]
+    values = (inner @ entering[:, None] + values).reshape(blocks * width, n, *tail)[:count]
+    out_values = np.concatenate([np.zeros((1, n, *tail)), values])
+    if products is not None:
+        return products, out_values
+    mats = (inner @ enter[:, None]).reshape(blocks * width, n, n)[:count]
+    return np.concatenate([np.eye(n)[None], mats]), out_values

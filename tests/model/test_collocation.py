@@ -3,8 +3,8 @@
 Tiers (DESIGN.md section 8):
 
 * invariants: the Gauss-Legendre tableau's order conditions; the affine form reproduces the
-  symbolic right-hand side; the numeric mesh stiffness is the symbolic one; the recursive
-  doubling is the sequential recursion;
+  symbolic right-hand side; the numeric mesh stiffness is the symbolic one; the blocked
+  scan is the sequential recursion; the stage velocities solve the stage equations as written;
 * an independent reference: the periodic orbit's carrier IAS against the simulator's own
   record of it (CVODES at rtol 1e-10, 32 samples a line, Hermite crossings), and the Floquet
   multipliers against the CVODES monodromy;
@@ -133,18 +133,58 @@ def test_the_numeric_mesh_stiffness_is_the_models(fault_model):
     assert np.max(np.abs(numeric - values.d_phi)) < 1e-6 * np.max(np.abs(values.d_phi))
 
 
-def test_recursive_doubling_is_the_sequential_recursion():
+@pytest.mark.parametrize("count", [1, 2, 5, 37, 401])
+def test_the_blocked_scan_is_the_sequential_recursion(count):
     rng = np.random.default_rng(3)
-    count, n = 37, 4
+    n = 4
     matrices = 0.5 * rng.standard_normal((count, n, n))
     offsets = rng.standard_normal((count, n, 2))
     products, values = affine_scan(matrices, offsets)
+    given, again = affine_scan(matrices, offsets, products)
+    assert given is products
+    np.testing.assert_array_equal(again, values)
+    assert products.shape == (count + 1, n, n) and values.shape == (count + 1, n, 2)
     p, z = np.eye(n), np.zeros((n, 2))
     for k in range(count):
-        np.testing.assert_allclose(products[k], p, rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(values[k], z, rtol=1e-12, atol=1e-14)
+        scale = max(1.0, np.max(np.abs(p)), np.max(np.abs(z)))
+        np.testing.assert_allclose(products[k], p, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(values[k], z, rtol=0, atol=1e-12 * scale)
         p, z = matrices[k] @ p, matrices[k] @ z + offsets[k]
     np.testing.assert_allclose(values[-1], z, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(products[-1], p, rtol=1e-12, atol=1e-14)
+
+
+def test_the_stage_equations_are_the_collocation_conditions_as_written(fault_model):
+    """The stage velocities of every step solve the module notes' ``G Y_v = R``, ``G`` and
+    ``R`` built here from the stiffness and velocity blocks as written (the step maps solve
+    the cheaper ``M = a^-1 G`` form instead)."""
+    model, _ = fault_model
+    grid = LineCollocation(model, PPR, 12, substeps=2)
+    maps = grid.step_maps(busy_parameters(model), grid_offset=0.37)
+    tab, h, nq, s = grid.tableau, grid.h, grid.nq, grid.tableau.stages
+    force = grid.form.forcing(maps.parts, maps.excitations, slice(nq, None))
+    force = force.reshape(grid.steps, s, nq)
+    a_kron = np.kron(tab.a, np.eye(nq))
+    for t in range(grid.steps):
+        stiff = maps.stiffness_block[t]  # (s, nq, nq)
+        diagonal = np.zeros((s * nq, s * nq))
+        for stage in range(s):
+            diagonal[stage * nq : (stage + 1) * nq, stage * nq : (stage + 1) * nq] = stiff[stage]
+        g = (
+            np.eye(s * nq)
+            - h * np.kron(tab.a, maps.velocity_block)
+            - h * h * maps.alpha * a_kron @ diagonal @ a_kron
+        )
+        rhs = np.hstack(
+            [
+                np.tile(np.eye(nq), (s, 1)),
+                h * a_kron @ stiff.reshape(s * nq, nq),
+                h * (a_kron @ force[t].reshape(-1))[:, None],
+            ]
+        )
+        expected = np.linalg.solve(g, rhs)
+        ours = np.hstack([maps.u_map[t], maps.v_map[t], maps.w_map[t][:, None]])
+        np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
 
 
 @pytest.mark.slow

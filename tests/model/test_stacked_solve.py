@@ -1,12 +1,18 @@
 """Stacks of small systems solved in threads (model/stacked_solve.py): the same numbers as
-numpy's one call, bit for bit, and the thread setting validated."""
+numpy's one call, bit for bit; blocks of work covering their range once, in threads or in
+turn; the thread setting validated."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from planetias.model.stacked_solve import MIN_PER_THREAD, solve_stack, thread_count
+from planetias.model.stacked_solve import (
+    MIN_PER_THREAD,
+    over_blocks,
+    solve_stack,
+    thread_count,
+)
 
 
 def _stack(count, n=12, m=5, seed=0):
@@ -43,3 +49,37 @@ def test_the_thread_setting_is_validated(monkeypatch, bad):
     monkeypatch.setenv("PLANETIAS_THREADS", bad)
     with pytest.raises(ValueError, match="PLANETIAS_THREADS"):
         thread_count()
+
+
+@pytest.mark.parametrize("threads", ["1", "2"])
+@pytest.mark.parametrize("count, block", [(0, 7), (5, 7), (2 * MIN_PER_THREAD + 3, 100)])
+def test_the_blocks_cover_their_range_once(monkeypatch, threads, count, block):
+    monkeypatch.setenv("PLANETIAS_THREADS", threads)
+    seen = np.zeros(count, dtype=int)
+    calls = []
+
+    def work(start, stop):
+        calls.append((start, stop))
+        seen[start:stop] += 1
+
+    over_blocks(work, count, block)
+    assert np.all(seen == 1)
+    assert all(0 < stop - start <= block for start, stop in calls)
+    assert len(calls) == -(-count // block)
+
+
+def test_a_block_s_error_is_raised(monkeypatch):
+    monkeypatch.setenv("PLANETIAS_THREADS", "2")
+
+    def work(start, stop):
+        if start <= 1500 < stop:
+            raise np.linalg.LinAlgError(f"singular in {start}..{stop}")
+
+    with pytest.raises(np.linalg.LinAlgError, match="singular"):
+        over_blocks(work, 2 * MIN_PER_THREAD, 256)
+
+
+@pytest.mark.parametrize("count, block", [(-1, 4), (2.5, 4), (True, 4), (10, 0), (10, 1.5)])
+def test_the_block_arguments_are_validated(count, block):
+    with pytest.raises(ValueError, match=r"count=|block="):
+        over_blocks(lambda start, stop: None, count, block)
