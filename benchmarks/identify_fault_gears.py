@@ -11,15 +11,25 @@ same identifier serves every case (built once per process, its time reported apa
 Reported per case: the verdict and the gear against the truth, the loss's error and whether
 its 95 % interval holds the truth, the wall time of the identification; then the counts.
 
-Run: ``python benchmarks/identify_fault_gears.py [--seeds 2] [--first-seed 1]``. The last
-line holds key=value pairs.
+``--family realistic``: the same cases on ``realistic/healthy`` (the translational-torsional
+model, planets off their nominal positions, the scenario's encoder: an 80 MHz counter, a
+2 urad rms line pattern, 2 ns jitter, plus 0.001 rad/s of IAS noise), the eccentricity as the
+sun's offset (15-30 um at any phase, a transmission error), identified against
+``realistic/healthy`` through a calibration of the encoder made first from a 40-turn no-load
+recording (``planetias encoder-calibrate``), as a user would.
+
+Run: ``python benchmarks/identify_fault_gears.py [--seeds 2] [--first-seed 1] [--family
+paper|realistic]``. The last line holds key=value pairs.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -30,22 +40,36 @@ ENCODER = {
     "encoder.ias_noise_rad_per_s": 0.002,
     "encoder.timing_jitter_ns": 10,
 }
+REALISTIC_ENCODER = {"simulation.carrier_revolutions": 10, "encoder.ias_noise_rad_per_s": 0.001}
 TEETH = {"sun": 21, "ring": 84, "planet": 31}
 SCENARIOS = {"sun": "paper/sun_fault", "ring": "paper/ring_fault", "planet": "paper/planet_fault"}
 
 
-def case(gear: str, with_eccentricity: bool, seed: int) -> tuple[dict, dict]:
+def case(gear: str, with_eccentricity: bool, seed: int, family: str = "paper") -> tuple:
     """The overrides of one drawn case and its truth."""
     rng = np.random.default_rng(9000 + 7 * seed + len(gear) + 3 * with_eccentricity)
     loss = float(rng.uniform(0.1, 0.4))
     tooth = int(rng.integers(0, TEETH[gear]))
-    over = dict(ENCODER)
+    if family == "realistic":
+        over = dict(REALISTIC_ENCODER, **{"encoder.seed": 100 + seed})
+    else:
+        over = dict(ENCODER)
     over[f"condition.{gear}_fault.stiffness_loss"] = loss
     over[f"condition.{gear}_fault.tooth"] = tooth
     truth = {"gear": gear, "loss": loss, "tooth": tooth, "verdict": "localized fault"}
     if gear == "planet":
         over["condition.planet_fault.planet"] = int(rng.integers(0, 3))
-    if with_eccentricity:
+    if with_eccentricity and family == "realistic":
+        offset, phase = float(rng.uniform(15.0, 30.0)), float(rng.uniform(0.0, 360.0))
+        over.update(
+            {
+                "condition.sun_eccentricity.model": "transmission_error",
+                "condition.sun_eccentricity.eccentricity_um": offset,
+                "condition.sun_eccentricity.phase_deg": phase,
+            }
+        )
+        truth.update(offset=offset, phase=phase, verdict="both")
+    elif with_eccentricity:
         depth, phase = float(rng.uniform(0.35, 0.6)), float(rng.uniform(0.0, 360.0))
         over.update(
             {
@@ -58,16 +82,27 @@ def case(gear: str, with_eccentricity: bool, seed: int) -> tuple[dict, dict]:
     return over, truth
 
 
-def run(gear, with_eccentricity, seed) -> dict:
-    over, truth = case(gear, with_eccentricity, seed)
-    recording = planetias.record(planetias.load_scenario(SCENARIOS[gear], over), seed=seed)
-    began = time.perf_counter()
-    doc = planetias.identify(recording, "paper/healthy").to_dict()
+def run(gear, with_eccentricity, seed, calibration=None) -> dict:
+    """One case: recorded, identified (through ``calibration`` on the realistic family)."""
+    family = "paper" if calibration is None else "realistic"
+    over, truth = case(gear, with_eccentricity, seed, family)
+    if calibration is None:
+        recording = planetias.record(planetias.load_scenario(SCENARIOS[gear], over), seed=seed)
+        began = time.perf_counter()
+        doc = planetias.identify(recording, "paper/healthy").to_dict()
+    else:
+        recording = planetias.record(planetias.load_scenario("realistic/healthy", over))
+        began = time.perf_counter()
+        doc = planetias.identify(recording, "realistic/healthy", encoder=calibration).to_dict()
     seconds = time.perf_counter() - began
     loss = doc["tooth_stiffness_loss"]
+    size = ""
+    if with_eccentricity:
+        size = f" offset {truth['offset']:.1f} um" if "offset" in truth else ""
+        size = size or f" depth {truth['depth']:.3f}"
     row = {
         "case": f"{gear} loss {truth['loss']:.3f} tooth {truth['tooth']}"
-        + (f" depth {truth['depth']:.3f} phase {truth['phase']:.1f}" if with_eccentricity else ""),
+        + (f"{size} phase {truth['phase']:.1f}" if with_eccentricity else ""),
         "expected": (truth["verdict"], gear),
         "got": (doc["verdict"], doc["fault_location"]),
         "seconds": seconds,
@@ -85,9 +120,42 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=2)
     parser.add_argument("--first-seed", type=int, default=1)
+    parser.add_argument("--family", choices=("paper", "realistic"), default="paper")
     args = parser.parse_args(argv)
     began = time.perf_counter()
     rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        calibration = None if args.family == "paper" else calibrate(Path(folder))
+        _cases(args, rows, calibration)
+    _summary(rows, began)
+
+
+def calibrate(folder: Path) -> Path:
+    """The realistic encoder's calibration from a 40-turn no-load recording, by the
+    commands a user runs (``planetias record``, ``planetias encoder-calibrate``)."""
+    noload, calibration = folder / "noload.npz", folder / "cal.json"
+    commands = (
+        (
+            "record",
+            "realistic/healthy",
+            *("--set", "operating.load_torque_Nm=0", "--set", "simulation.carrier_revolutions=40"),
+            *("--set", "encoder.seed=5", "--out", str(noload), "-q"),
+        ),
+        (
+            "encoder-calibrate",
+            str(noload),
+            *("--scenario", "realistic/healthy", "--load-torque", "0"),
+            *("--out", str(calibration), "-q"),
+        ),
+    )
+    for command in commands:
+        done = subprocess.run(["planetias", *command], capture_output=True, text=True)
+        if done.returncode != 0:
+            raise RuntimeError(f"planetias {' '.join(command)}: {done.stderr.strip()[-400:]}")
+    return calibration
+
+
+def _cases(args, rows: list, calibration) -> None:
     for seed in range(args.first_seed, args.first_seed + args.seeds):
         for gear, ecc in (
             ("ring", False),
@@ -97,7 +165,7 @@ def main(argv=None) -> None:
             ("planet", False),
             ("planet", True),
         ):
-            row = run(gear, ecc, seed)
+            row = run(gear, ecc, seed, calibration)
             rows.append(row)
             ok = row["got"] == row["expected"]
             err = "" if row["loss_error"] is None else f" loss error {row['loss_error']:+.4f}"
@@ -107,6 +175,9 @@ def main(argv=None) -> None:
                 f"{row['seconds']:.1f} s",
                 flush=True,
             )
+
+
+def _summary(rows: list, began: float) -> None:
     right = sum(r["got"] == r["expected"] for r in rows)
     errors = [abs(r["loss_error"]) for r in rows if r["loss_error"] is not None]
     covered = [r["covered"] for r in rows if r["covered"] is not None]

@@ -365,7 +365,7 @@ class AffineForm:
         if dk is not None:
             if products is None:
                 products = self.mesh_products(parts, x, rows)
-            out += (dk[:, :, None] * products).sum(axis=0)
+            out += np.einsum("km,kmr->mr", dk, products)  # over the meshes
         if j is not None:
             explicit = _along(parts_derivative, j)
         if explicit is not None:
@@ -373,7 +373,7 @@ class AffineForm:
             slopes = d.b_k[:, rows, :]
             if np.any(slopes):
                 moved = np.matmul(x[None], np.swapaxes(slopes, 1, 2))
-                out += (exc.k[:, :, None] * moved).sum(axis=0)
+                out += np.einsum("km,kmr->mr", exc.k, moved)
             out += x @ d.a0[rows, :].T + d.b0[rows][None]
             if exc.error is not None:
                 out += (exc.k[:planets] * exc.error).T @ d.b_error[:, rows]
