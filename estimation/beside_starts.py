@@ -15,7 +15,12 @@ branch 5 iterations; the ring test's seed-11 record: 20 iterations, from the rig
 :func:`beside_starts` tries each branch at the eccentricity fit's start (one prediction
 each), turns both starts to the best, and puts the one with the lower chi-square first (the
 fault's fit has absorbed part of the eccentricity into its nuisance values, and its start is
-often far worse: 937,437 against 32,143 on that planet record).
+often far worse: 937,437 against 32,143 on that planet record). On an asymmetric carrier the
+fault's fit also chose its tooth among those the asymmetry barely parts (a ring tooth's class)
+without the eccentricity, which can dominate the residual: the other teeth are placed and
+tried beside the eccentricity the same way (a realistic ring record, tooth 79 beside a
+21 um offset: the fault's fit took tooth 51 of its class, and the joint fit from it stayed
+there at 3.35 times the noise).
 """
 
 from __future__ import annotations
@@ -46,7 +51,9 @@ def branch_turns(identifier, representative: bool) -> list[float]:
     return [2.0 * math.pi * k / count for k in range(count)]
 
 
-def beside_starts(ladder, fault, ecc, placed: dict, representative: bool) -> list[Start]:
+def beside_starts(
+    ladder, fault, ecc, placed: dict, representative: bool, alternatives=()
+) -> list[Start]:
     """The joint fit's two starts, turned to the best branch, the better first.
 
     Parameters
@@ -59,21 +66,38 @@ def beside_starts(ladder, fault, ecc, placed: dict, representative: bool) -> lis
         The fault's values placed beside the eccentricity's fit (its tooth, loss, planet).
     representative : bool
         Whether the fault is fitted on a representative of the planets' symmetry.
+    alternatives : sequence of (int, dict)
+        Other placements of the fault (its tooth, and the values that place it), tried
+        beside the eccentricity with every branch: the teeth an asymmetric carrier tells
+        apart from the fault fit's, which chose among them without the eccentricity.
     """
     mech = ladder.identifier.mechanism
     size, phase = mech.size_and_phase(ecc.values)
     size = min(max(size, mech.small), mech.largest)
-    beside = dict(ecc.values, **placed)
     turns = branch_turns(ladder.identifier, representative)
-    costs = [chi_square_at(ladder, dict(beside, **mech.values_of(size, phase + t))) for t in turns]
-    best = int(np.argmin(costs))
-    turned = mech.values_of(size, phase + turns[best])
-    said = f", the eccentricity turned {math.degrees(turns[best]):.0f} deg" if best else ""
-    tooth = fault.fault_tooth
-    from_ecc = Start(f"from the eccentricity fit{said}", tooth, dict(beside, **turned))
-    from_fault = Start(
-        f"from the {fault.candidate}'s fit{said}", tooth, dict(fault.values, **turned)
+    options = [(fault.fault_tooth, placed), *alternatives]
+    costs = [
+        (
+            chi_square_at(ladder, dict(ecc.values, **where, **mech.values_of(size, phase + t))),
+            k,
+            b,
+        )
+        for k, (_, where) in enumerate(options)
+        for b, t in enumerate(turns)
+    ]
+    best_cost, k, b = min(costs)
+    tooth, where = options[k]
+    turned = mech.values_of(size, phase + turns[b])
+    said = f", the eccentricity turned {math.degrees(turns[b]):.0f} deg" if b else ""
+    moved = f", tooth {tooth} placed" if k else ""
+    from_ecc = Start(
+        f"from the eccentricity fit{moved}{said}", tooth, dict(ecc.values, **where, **turned)
     )
-    if chi_square_at(ladder, from_fault.values) < costs[best]:
+    from_fault = Start(
+        f"from the {fault.candidate}'s fit{said}",
+        fault.fault_tooth,
+        dict(fault.values, **turned),
+    )
+    if chi_square_at(ladder, from_fault.values) < best_cost:
         return [from_fault, from_ecc]
     return [from_ecc, from_fault]

@@ -276,7 +276,12 @@ class Ladder:
             "healthy", [Start("the scenario's operating point", None, self.reference)]
         )
         res_h, out_h = self.outcomes["healthy"]
-        teeth = range(ident.symmetry.tooth_shift or ident.model.params.gearset.sun_teeth)
+        # teeth Z_s/N apart are one fault in the carrier IAS of identical, equally spaced
+        # planets; an asymmetric carrier (position or mesh phase errors, unequal pins) tells
+        # them apart, and fitting a tooth's stand-in there leaves a misfit the eccentricity
+        # candidates absorb (docs/validation.md 10.7), so every tooth is scored
+        zs = ident.model.params.gearset.sun_teeth
+        teeth = range((ident.symmetry.tooth_shift or zs) if ident.carrier_symmetric else zs)
         scores = tooth_scores(res_h, out_h.theta, out_h.jacobian, teeth)
         notes["tooth_scores"] = {sc.tooth: sc.chi2_decrease for sc in scores}
         notes["loss_signatures"] = {sc.tooth: sc.signature for sc in scores}

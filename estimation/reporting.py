@@ -210,10 +210,11 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
                 "meshing in phase)"
             )
         elif len(teeth) > 1:
+            others = [t for t in teeth if t != tooth]
             note += (
-                f", or teeth {teeth}: the planets mesh in phase, and this carrier's small "
-                "asymmetry (position or mesh phase errors, unequal pins) is not searched to "
-                f"tell them apart (the tooth is reported modulo {sym.tooth_shift})"
+                f", told apart from teeth {others} (where identical planets would see the same "
+                "fault) by this carrier's small asymmetry (position or mesh phase errors, "
+                "unequal pins): every tooth was scored"
             )
     others = [
         st

@@ -224,7 +224,13 @@ class RingLadder(Ladder):
         loss = min(max(fault.values["ring_fault_loss"], 0.02), 0.9)
         placed = {"ring_fault_tooth": float(fault.fault_tooth), "ring_fault_loss": loss}
         symmetric = self.classes == self.scored  # the tooth stands for its class
-        return beside_starts(self, fault, ecc, placed, representative=symmetric)
+        others = [
+            tooth
+            for tooth in range(int(fault.fault_tooth) % self.scored, self.classes, self.scored)
+            if tooth != int(fault.fault_tooth)
+        ]
+        alternatives = [(t, dict(placed, ring_fault_tooth=float(t))) for t in others]
+        return beside_starts(self, fault, ecc, placed, symmetric, alternatives)
 
 
 @dataclasses.dataclass(frozen=True)
