@@ -9,6 +9,9 @@ for bit the one-thread one. Measured on this 2-core machine, idle: 38,750 system
 21 right-hand sides 0.98 s in one thread, 0.63 s in two; 5,000 of 54 with 37, 0.34 s and
 0.23 s (docs/performance.md section 3).
 
+:func:`over_blocks` hands the same threads contiguous blocks of any such work (the
+collocation builds, solves and sums its stage systems a cache-sized block at a time).
+
 ``$PLANETIAS_THREADS`` sets the threads (a positive integer; default: the cores this process
 may run on). A process forked after the pool was made makes its own.
 """
