@@ -26,12 +26,12 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import subprocess
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from identify_realistic import calibrate  # the same calibration, by the same commands
 
 import planetias
 
@@ -41,6 +41,10 @@ ENCODER = {
     "encoder.timing_jitter_ns": 10,
 }
 REALISTIC_ENCODER = {"simulation.carrier_revolutions": 10, "encoder.ias_noise_rad_per_s": 0.001}
+ECCENTRICITY = {  # family: model, its size key, the truth's name, the size's range drawn
+    "paper": ("modulation", "depth", "depth", 0.35, 0.6),
+    "realistic": ("transmission_error", "eccentricity_um", "offset", 15.0, 30.0),
+}
 TEETH = {"sun": 21, "ring": 84, "planet": 31}
 SCENARIOS = {"sun": "paper/sun_fault", "ring": "paper/ring_fault", "planet": "paper/planet_fault"}
 
@@ -59,26 +63,17 @@ def case(gear: str, with_eccentricity: bool, seed: int, family: str = "paper") -
     truth = {"gear": gear, "loss": loss, "tooth": tooth, "verdict": "localized fault"}
     if gear == "planet":
         over["condition.planet_fault.planet"] = int(rng.integers(0, 3))
-    if with_eccentricity and family == "realistic":
-        offset, phase = float(rng.uniform(15.0, 30.0)), float(rng.uniform(0.0, 360.0))
+    if with_eccentricity:
+        model, key, name, low, high = ECCENTRICITY[family]
+        size, phase = float(rng.uniform(low, high)), float(rng.uniform(0.0, 360.0))
         over.update(
             {
-                "condition.sun_eccentricity.model": "transmission_error",
-                "condition.sun_eccentricity.eccentricity_um": offset,
+                "condition.sun_eccentricity.model": model,
+                f"condition.sun_eccentricity.{key}": size,
                 "condition.sun_eccentricity.phase_deg": phase,
             }
         )
-        truth.update(offset=offset, phase=phase, verdict="both")
-    elif with_eccentricity:
-        depth, phase = float(rng.uniform(0.35, 0.6)), float(rng.uniform(0.0, 360.0))
-        over.update(
-            {
-                "condition.sun_eccentricity.model": "modulation",
-                "condition.sun_eccentricity.depth": depth,
-                "condition.sun_eccentricity.phase_deg": phase,
-            }
-        )
-        truth.update(depth=depth, phase=phase, verdict="both")
+        truth.update({name: size, "phase": phase, "verdict": "both"})
     return over, truth
 
 
@@ -128,31 +123,6 @@ def main(argv=None) -> None:
         calibration = None if args.family == "paper" else calibrate(Path(folder))
         _cases(args, rows, calibration)
     _summary(rows, began)
-
-
-def calibrate(folder: Path) -> Path:
-    """The realistic encoder's calibration from a 40-turn no-load recording, by the
-    commands a user runs (``planetias record``, ``planetias encoder-calibrate``)."""
-    noload, calibration = folder / "noload.npz", folder / "cal.json"
-    commands = (
-        (
-            "record",
-            "realistic/healthy",
-            *("--set", "operating.load_torque_Nm=0", "--set", "simulation.carrier_revolutions=40"),
-            *("--set", "encoder.seed=5", "--out", str(noload), "-q"),
-        ),
-        (
-            "encoder-calibrate",
-            str(noload),
-            *("--scenario", "realistic/healthy", "--load-torque", "0"),
-            *("--out", str(calibration), "-q"),
-        ),
-    )
-    for command in commands:
-        done = subprocess.run(["planetias", *command], capture_output=True, text=True)
-        if done.returncode != 0:
-            raise RuntimeError(f"planetias {' '.join(command)}: {done.stderr.strip()[-400:]}")
-    return calibration
 
 
 def _cases(args, rows: list, calibration) -> None:

@@ -69,6 +69,25 @@ def case_overrides(case: dict, revolutions: float) -> list[str]:
     return [item for o in out for item in ("--set", o)]
 
 
+def calibrate(folder: Path) -> Path:
+    """The realistic encoder's calibration (``folder/cal.json``) from a 40-turn no-load
+    recording, by the commands a user runs (step 1 of the module notes)."""
+    noload, calibration = folder / "noload.npz", folder / "cal.json"
+    planetias(
+        "record",
+        "realistic/healthy",
+        *("--set", "operating.load_torque_Nm=0", "--set", "simulation.carrier_revolutions=40"),
+        *("--set", "encoder.seed=5", "--out", str(noload), "-q"),
+    )
+    planetias(
+        "encoder-calibrate",
+        str(noload),
+        *("--scenario", "realistic/healthy", "--load-torque", "0"),
+        *("--out", str(calibration), "-q"),
+    )
+    return calibration
+
+
 def run_case(case: dict, folder: Path, calibration: Path, revolutions: float) -> dict:
     scenario = "realistic/sun_fault_eccentricity" if case["loss"] else "realistic/sun_eccentricity"
     rec = folder / f"{case['name']}.npz"
@@ -144,20 +163,7 @@ def main() -> None:
         )
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        noload = folder / "noload.npz"
-        calibration = folder / "cal.json"
-        planetias(
-            "record",
-            "realistic/healthy",
-            *("--set", "operating.load_torque_Nm=0", "--set", "simulation.carrier_revolutions=40"),
-            *("--set", "encoder.seed=5", "--out", str(noload), "-q"),
-        )
-        planetias(
-            "encoder-calibrate",
-            str(noload),
-            *("--scenario", "realistic/healthy", "--load-torque", "0"),
-            *("--out", str(calibration), "-q"),
-        )
+        calibration = calibrate(folder)
         rows = []
         for case in cases:
             row = run_case(case, folder, calibration, args.revolutions)

@@ -210,10 +210,10 @@ def _tooth(ident, verdict, fits, phase_deg) -> Estimate:
                 "meshing in phase)"
             )
         elif len(teeth) > 1:
-            others = [t for t in teeth if t != tooth]
+            equivalents = [t for t in teeth if t != tooth]
             note += (
-                f", told apart from teeth {others} (where identical planets would see the same "
-                "fault) by this carrier's small asymmetry (position or mesh phase errors, "
+                f", told apart from teeth {equivalents} (where identical planets would see the "
+                "same fault) by this carrier's small asymmetry (position or mesh phase errors, "
                 "unequal pins): every tooth was scored"
             )
     others = [

@@ -26,7 +26,8 @@ import pytest
 
 from planetias.estimation import MeasuredIAS, PeriodicPrediction
 from planetias.model.affine_form import ANGLE, AffineForm, StiffnessDirection
-from planetias.model.collocation import GaussLegendre, LineCollocation, affine_scan
+from planetias.model.affine_scan import affine_scan
+from planetias.model.collocation import GaussLegendre, LineCollocation
 from planetias.model.dynamics import PARAMETER_INDEX, PlanetaryModel
 from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
 from planetias.model.faults import FAULT_LOCATIONS
