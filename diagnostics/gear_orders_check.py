@@ -16,10 +16,16 @@ counts.
 
 A localized fault of a planet or ring tooth adds its own comb (``fault_orders``: harmonics of
 ``Z_r/Z_p`` and of ``N``, ``planetias orders``'s ``planet_fault`` and ``ring_fault``, with
-their aliases from below the sampling order): its lines are the gear set's too, in the record
-and in the period scatter (they do not repeat with the sun's relative revolution). That
-weakens the check where a fault comb is dense among the whole orders: for Table 1 the ring's
-(N = 3, 2500 = 1 mod 3) and its aliases take two whole orders in three. So with fault combs
+their aliases from below the sampling order, and from above it where the encoder's line
+average carries a harmonic there, ``|sinc(f / PPR)| >= MIN_ALIAS_GAIN``): its lines are the
+gear set's too, in the record and in the period scatter (they do not repeat with the sun's
+relative revolution). A sharp fault's comb reaches past the sampling order: a realistic ring
+tooth's lines near 1.5 PPR fold to just below the Nyquist order. Every fold from above would
+put every whole order on a ring's comb when N does not divide the PPR; the gain keeps those
+beside a multiple of the PPR out (another sun's line at 14 is not a ring line at 2514). The
+fault combs weaken the check where they are dense among the whole orders: for Table 1 the
+ring's (N = 3, 2500 = 1 mod 3) and its aliases take two whole orders in three below about
+290 orders and all of them above. So with fault combs
 the strongest line (above the encoder pattern's level) must sit on the sun's comb: it is a
 mesh harmonic in a gear set's IAS, and another ring's mesh harmonics (81 k on a set of 84,
 all on the ring's comb of 3) are not on it.
@@ -37,7 +43,13 @@ from scipy.ndimage import median_filter
 from ._validation import as_signal, check_positive
 from .order_spectrum import order_spectrum
 
-__all__ = ["GearOrdersCheck", "check_gear_orders"]
+__all__ = ["MIN_ALIAS_GAIN", "GearOrdersCheck", "check_gear_orders"]
+
+MIN_ALIAS_GAIN = 0.1
+"""Least gain of the encoder's line average (``|sinc(f / PPR)|`` at true order ``f``) at which
+a fault harmonic beyond the sampling order is counted at its alias: 0.21 at 1.5 PPR, where a
+realistic ring tooth's comb folds to just below the Nyquist order; 0.006 at PPR + 14, where a
+line of another sun is not excused as a fold [-]."""
 
 
 @dataclass(frozen=True)
@@ -196,6 +208,13 @@ def check_gear_orders(
     )
 
 
+def _carried(cycles_per_line):
+    """Where the IAS of one line, the speed averaged over its angle, keeps at least
+    :data:`MIN_ALIAS_GAIN` of a harmonic of ``cycles_per_line`` cycles a line: the average's
+    gain is ``|sinc(cycles_per_line)|``, nought at every whole multiple of the PPR."""
+    return np.abs(np.sinc(cycles_per_line)) >= MIN_ALIAS_GAIN
+
+
 def _sharp_lines(x, samples_per_rev, combs, line_snr):
     """Power of the sharp lines on and off the combs (harmonics of any of ``combs``), at
     pattern-level whole orders, and the strongest off the combs, and how many sharp lines
@@ -212,15 +231,17 @@ def _sharp_lines(x, samples_per_rev, combs, line_snr):
     on_comb = np.zeros(orders.size, dtype=bool)
     for k, family_order in enumerate(combs):
         # the sun's comb with its aliases from both sides of the sampling order; a fault's
-        # harmonics and their aliases from below it only (a sharp fault's comb reaches past
-        # the Nyquist order; from both sides a ring fault's comb at N would cover every whole
-        # order when N does not divide the PPR, another ring's mesh included)
-        folds = (orders, samples_per_rev - orders)
-        if k == 0:
-            folds = (*folds, samples_per_rev + orders)
-        for folded in folds:
+        # harmonics, their aliases from below it, and from above it only where the line
+        # average carries them (module notes)
+        above = samples_per_rev + orders
+        folds = [
+            (orders, True),
+            (samples_per_rev - orders, True),
+            (above, True if k == 0 else _carried(above / samples_per_rev)),
+        ]
+        for folded, carried in folds:
             harmonic = folded / family_order
-            on_comb |= np.abs(harmonic - np.rint(harmonic)) * family_order <= tolerance
+            on_comb |= carried & (np.abs(harmonic - np.rint(harmonic)) * family_order <= tolerance)
         if k == 0:
             on_sun = on_comb.copy()  # the sun's comb alone (combs[0] is always the sun's)
     whole = np.abs(orders - np.rint(orders)) <= tolerance

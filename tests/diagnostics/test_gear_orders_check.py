@@ -74,6 +74,23 @@ def test_a_planet_or_ring_fault_comb_is_the_gear_set_s_when_said_so():
     assert check.consistent is False
 
 
+def test_a_fault_harmonic_beyond_the_sampling_order_counts_where_the_line_average_keeps_it():
+    """A ring tooth's harmonics near 1.5 PPR (3k at 3,723 to 3,747 orders: the line average
+    keeps 0.21 of them) fold to 1,223-1,247 (2 mod 3, off the direct and from-below combs),
+    as a realistic ring fault beside a sun offset put them (docs/validation.md 10.7); lines
+    at 14 and 17 orders would fold from 2,514 and 2,517 (under 0.01 kept): off the ring's
+    comb."""
+    mesh = [84.0, 168.0, 1156.0]
+    folded = [3.0 * k - PPR for k in (1241, 1243, 1245, 1247, 1249)]
+    x = lines([*mesh, *folded], [1e-2, 5e-3, 3e-2] + [4e-3] * len(folded))
+    assert check_gear_orders(x, PPR, 4.0, lines_per_period=625).consistent is False
+    ok = check_gear_orders(x, PPR, 4.0, lines_per_period=625, fault_orders=(3.0,))
+    assert ok.consistent is True, ok.reason
+    near = lines([*mesh, 14.0, 17.0], [1e-2, 5e-3, 3e-2, 4e-3, 4e-3])
+    check = check_gear_orders(near, PPR, 4.0, lines_per_period=625, fault_orders=(3.0,))
+    assert check.consistent is False
+
+
 def test_bad_input_is_refused_with_the_value():
     with pytest.raises(ValueError, match="family_order"):
         check_gear_orders(np.ones(10000), PPR, -4.0)
