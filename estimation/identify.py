@@ -36,6 +36,7 @@ from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
 from .candidates import Ladder
 from .data import MeasuredIAS
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
+from .floor_selection import at_its_floor, simplest_at_its_floor
 from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
 from .prediction import PeriodicPrediction
@@ -65,7 +66,7 @@ OTHER_GEAR_VERDICTS = {
 }
 """The verdict each ring or planet candidate stands for."""
 
-RESULT_NOTES = ("ring_candidates", "planet_candidates", "fault_planet")
+RESULT_NOTES = ("ring_candidates", "planet_candidates", "fault_planet", "floor_selection")
 """The notes an identification result keeps (what was fitted beside the sun's candidates)."""
 
 
@@ -320,6 +321,9 @@ class Identifier:
                     fit,
                     fits,
                 )
+        verdict = simplest_at_its_floor(
+            self, verdict, fits, average, quality.noise_rms, floor, notes
+        )
         gear = "sun" if verdict in ("localized fault", "both") else None
         other = self._other_gear(ring, planet, fits, notes)
         if other is not None:
@@ -329,7 +333,7 @@ class Identifier:
         if planet is not None:
             fits = {**fits, **planet.fits}
         selected = fits[verdict]
-        judged, floor = self._at_its_floor(selected, average, quality.noise_rms, floor)
+        judged, floor = at_its_floor(self, selected, average, quality.noise_rms, floor)
         fit_quality = adequacy(judged, quality, floor, self.settings.adequacy_threshold)
         explanations = ()
         if not fit_quality.adequate:
@@ -438,24 +442,6 @@ class Identifier:
             "the noise's: tune them from healthy recordings (planetias baseline)"
         )
         return dataclasses.replace(fit_quality, message=message), tuple(rows)
-
-    def _at_its_floor(self, fit, average, noise, floor):
-        """The selected fit with its chi-square against the floor at its own parameters,
-        where the floor matters (it exceeds a hundredth of a phase mean's noise: a nearly
-        noise-free recording). A fault's sharp stiffness drop makes the simulator's record
-        less accurate than at the healthy reference the identifier measured its floor at
-        (the record's own error is what a noise-free residual holds), so the adequacy of a
-        noise-free fit is judged at the floor of what it found. Periodic mode only."""
-        per_phase = noise / math.sqrt(float(np.mean(average.counts)))
-        if self.settings.mode != "periodic" or floor <= 0.01 * per_phase:
-            return fit, floor
-        p = np.array([fit.values[n] for n in PARAMETER_NAMES])
-        own = max(floor, model_floor(self.prediction, self.simulation, p))
-        predicted = self._curves(fit, average)["predicted"]
-        weights = 1.0 / np.sqrt(noise**2 / average.counts + own**2)
-        chi2 = float(np.sum((weights * (predicted - average.mean)) ** 2))
-        log.info("floor at the selected model: %.3g rad/s rms (chi-square %.4g)", own, chi2)
-        return dataclasses.replace(fit, chi_square=min(chi2, fit.chi_square)), own
 
     def _curves(self, fit, average, prediction=None) -> dict:
         prediction = self.prediction if prediction is None else prediction
