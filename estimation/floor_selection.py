@@ -20,41 +20,60 @@ import numpy as np
 
 from planetias.model.dynamics import PARAMETER_NAMES
 
+from .candidates import CANDIDATES
 from .preparation import model_floor
 
-__all__ = ["NESTED", "at_its_floor", "floor_matters", "simplest_at_its_floor"]
+__all__ = ["at_its_floor", "floor_matters", "nested_in", "simplest_at_its_floor"]
 
 log = logging.getLogger(__name__)
 
-NESTED = {
-    "both": ("localized fault", "eccentricity"),
-    "localized fault": ("healthy",),
-    "eccentricity": ("healthy",),
-}
-"""The sun's candidates each candidate adds unknowns to."""
+
+def nested_in(name: str) -> tuple[str, ...]:
+    """The sun's candidates (:data:`.candidates.CANDIDATES`) that ``name`` adds one
+    condition to: ``both`` adds the eccentricity to ``localized fault`` and the fault to
+    ``eccentricity``; each of those adds one to ``healthy``."""
+    held = {c.name: (c.fault, c.eccentricity) for c in CANDIDATES}
+    if name not in held:
+        return ()
+    fault, eccentricity = held[name]
+    return tuple(
+        other
+        for other, (f, e) in held.items()
+        if f <= fault and e <= eccentricity and (fault + eccentricity) - (f + e) == 1
+    )
 
 
-def simplest_at_its_floor(identifier, verdict, fits, average, noise, floor, notes) -> str:
-    """The selected candidate, or a simpler one it adds unknowns to (:data:`NESTED`) that
-    leaves no more than the floor at its own parameters (chi-square at most its degrees
-    of freedom, :func:`at_its_floor`), where the floor matters (a nearly noise-free
+def simplest_at_its_floor(identifier, verdict, fits, average, noise, floor, notes):
+    """The selected candidate, or a simpler one it adds unknowns to (:func:`nested_in`)
+    that leaves no more than the floor at its own parameters (chi-square at most its
+    degrees of freedom, :func:`at_its_floor`), where the floor matters (a nearly noise-free
     recording). There the residual is the simulator's own error, not noise, and the
     unknowns a larger candidate adds lower chi-square by fitting that error: a noise-free
     sun fault of 0.8 read ``both`` with a 2.8e-4 depth (chi-square 198.6 to 118.8 with the
-    floor at 2.5e-6 rad/s), measured. The reason is put in ``notes``."""
+    floor at 2.5e-6 rad/s), measured. The reason is put in ``notes``.
+
+    Returns
+    -------
+    (verdict, judged) : (str, dict)
+        The candidate kept, and :func:`at_its_floor`'s ``(fit, floor)`` of every candidate
+        judged on the way (each a simulation: the caller reuses them).
+    """
+    judged: dict = {}
     if not floor_matters(identifier, average, noise, floor):
-        return verdict
+        return verdict, judged
     while True:
         simpler = []
-        for name in NESTED.get(verdict, ()):
+        for name in nested_in(verdict):
             fit = fits.get(name)
             if fit is None or not fit.converged:
                 continue
-            judged, own = at_its_floor(identifier, fit, average, noise, floor)
-            if judged.chi_square <= fit.dof:
-                simpler.append((judged.chi_square, name, own))
+            if name not in judged:
+                judged[name] = at_its_floor(identifier, fit, average, noise, floor)
+            at_floor, own = judged[name]
+            if at_floor.chi_square <= fit.dof:
+                simpler.append((at_floor.chi_square, name, own))
         if not simpler:
-            return verdict
+            return verdict, judged
         chi2, name, own = min(simpler)
         notes["floor_selection"] = (
             f"{name} kept over {verdict}: on this nearly noise-free recording the "

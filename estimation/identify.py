@@ -321,7 +321,7 @@ class Identifier:
                     fit,
                     fits,
                 )
-        verdict = simplest_at_its_floor(
+        verdict, at_floor = simplest_at_its_floor(
             self, verdict, fits, average, quality.noise_rms, floor, notes
         )
         gear = "sun" if verdict in ("localized fault", "both") else None
@@ -333,7 +333,9 @@ class Identifier:
         if planet is not None:
             fits = {**fits, **planet.fits}
         selected = fits[verdict]
-        judged, floor = at_its_floor(self, selected, average, quality.noise_rms, floor)
+        judged, floor = at_floor.get(verdict) or at_its_floor(
+            self, selected, average, quality.noise_rms, floor
+        )
         fit_quality = adequacy(judged, quality, floor, self.settings.adequacy_threshold)
         explanations = ()
         if not fit_quality.adequate:
