@@ -43,6 +43,7 @@ import math
 import casadi as ca
 import numpy as np
 
+from .contact_floor import FLOOR_FRACTION, casadi_floor, floor_and_slope
 from .eccentricity import center_distance_changes, modulation_factor
 from .fault_pulses import LSTSQ_HARMONICS, fault_pulse, wrap_centred
 from .fault_timing import planet_tooth_ring_offsets, ring_tooth_offsets
@@ -151,6 +152,9 @@ class MeshExcitation:
         h = options.fourier_harmonics
         self.sun_series = _mesh_series(sun_pair, h)
         self.ring_series = _mesh_series(ring_pair, h)
+        # a mesh cannot pull (:mod:`.contact_floor`)
+        self.sun_floor = FLOOR_FRACTION * self.sun_series.mean
+        self.ring_floor = FLOOR_FRACTION * self.ring_series.mean
         self.sun_derivative_series = (
             None if sun_pair_derivative is None else sun_pair_derivative.truncated(h)
         )
@@ -268,6 +272,7 @@ class MeshExcitation:
                 kr = kr - weight * self.planet_pulses["ring_planet"](v_pr)
             if with_ring:
                 kr = kr - r_loss * self.ring_pulse(v_r)
+            k, kr = floor_and_slope(k, self.sun_floor)[0], floor_and_slope(kr, self.ring_floor)[0]
             psi = g.planet_angles[i]
             if self.eccentricity_model == "modulation":
                 k = k * modulation_factor(rel, psi, a, b)
@@ -318,6 +323,7 @@ class MeshExcitation:
             weight = planet_loss * _planet_weight(planet_index, i, ca.fmax, ca.fabs)
             if with_planet:
                 k = k - weight * self.planet_pulses["sun_planet"].spline(v_ps)
+            k = casadi_floor(k, self.sun_floor)
             psi = g.planet_angles[i]
             if self.eccentricity_model == "modulation":
                 k = k * modulation_factor(rel, psi, ecc_a, ecc_b)
@@ -333,7 +339,7 @@ class MeshExcitation:
                 kr = kr - weight * self.planet_pulses["ring_planet"].spline(v_pr)
             if with_ring:
                 kr = kr - ring_loss * self.ring_pulse.spline(v_r)
-            ring.append(kr)
+            ring.append(casadi_floor(kr, self.ring_floor))
         return sun, ring
 
     def casadi_stiffness_of(self, phi, p):
@@ -391,7 +397,7 @@ class MeshExcitation:
         planets = np.arange(n)[:, None]
         v_ps, v_pr, v_r = self._planet_positions(planets, u, ur, planet_tooth, ring_tooth)
         share = _planet_weight(planet_index, planets, np.maximum, np.abs)
-        planet_drop = np.zeros_like(u)
+        planet_drop = ring_planet_drop = ring_drop = np.zeros_like(u)
         if with_planet:
             pulse_s, pulse_r = (self.planet_pulses[m] for m in ("sun_planet", "ring_planet"))
             planet_drop, ring_planet_drop = pulse_s.bspline(v_ps), pulse_r.bspline(v_pr)
@@ -399,25 +405,30 @@ class MeshExcitation:
             slope = slope - planet_loss * share * pulse_s.slope(v_ps)
             ring_k = ring_k - planet_loss * share * ring_planet_drop
             ring_k_slope = ring_k_slope - planet_loss * share * pulse_r.slope(v_pr)
-            out[5, n:] = -share * ring_planet_drop
         if with_ring:
             ring_drop = self.ring_pulse.bspline(v_r)
             ring_k = ring_k - ring_loss * ring_drop
             ring_k_slope = ring_k_slope - ring_loss * self.ring_pulse.slope(v_r)
-            out[6, n:] = -ring_drop
+        # the floor (:mod:`.contact_floor`), chained into every derivative
+        healthy, bend = floor_and_slope(healthy, self.sun_floor)
+        ring_k, ring_bend = floor_and_slope(ring_k, self.ring_floor)
         x = rate * phi[None, :] - np.asarray(g.planet_angles)[:, None]
         sin_x, cos_x = np.sin(x), np.cos(x)
         factor = 1.0 + ecc_a * sin_x + ecc_b * cos_x
         out[0, :n] = healthy * factor
-        out[1, :n] = -drop * factor
+        out[1, :n] = -drop * bend * factor
         out[2, :n] = healthy * sin_x
         out[3, :n] = healthy * cos_x
-        out[4, :n] = cycles_per_rad * slope * factor + healthy * rate * (
+        out[4, :n] = cycles_per_rad * slope * bend * factor + healthy * rate * (
             ecc_a * cos_x - ecc_b * sin_x
         )
-        out[5, :n] = -share * planet_drop * factor
+        out[5, :n] = -share * planet_drop * bend * factor
         out[0, n:] = ring_k
-        out[4, n:] = cycles_per_rad * ring_k_slope
+        out[4, n:] = cycles_per_rad * ring_k_slope * ring_bend
+        if with_planet:
+            out[5, n:] = -share * ring_planet_drop * ring_bend
+        if with_ring:
+            out[6, n:] = -ring_drop * ring_bend
         return MeshStiffnessValues(*out)
 
     def model_values_of(self, phi, p) -> MeshStiffnessValues:
