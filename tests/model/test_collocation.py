@@ -330,11 +330,14 @@ def test_a_planet_or_ring_tooth_s_loss_direction_is_its_loss_derivative(
 
 
 def test_the_prediction_is_smooth_in_the_parameters(fault_model):
-    """Two evaluations 1e-9 apart differ by what the Jacobian predicts, not by noise.
+    """Two evaluations 1e-8 apart differ by what the Jacobian predicts, not by noise.
 
-    What is left is rounding: 2e-13 rad/s of a 19 rad/s IAS (4.7e-4 of a change of 4.5e-10,
-    measured); an adaptive integrator's step pattern moved the prediction by about 5e-7 rad/s,
-    a thousand times the change itself."""
+    What is left is rounding, the same whatever the step: 2.6e-13 to 6.4e-13 rad/s of a
+    19 rad/s IAS at relative steps 1e-9, 1e-8 and 1e-7 (measured on an AMD EPYC, December
+    2026), at most 3e-4 of a change of 1.3e-9 to 8e-9 here. At a step of 1e-9 that rounding is
+    up to 3.1e-3 of the change (4.7e-4 for the loss on an earlier machine), so the step is
+    1e-8. An adaptive integrator's step pattern moved the prediction by about 5e-7
+    rad/s, 60 to 400 times the change itself."""
     model, _ = fault_model
     prediction = PeriodicPrediction(model, PPR, substeps=1)
     p = busy_parameters(model)
@@ -344,10 +347,10 @@ def test_the_prediction_is_smooth_in_the_parameters(fault_model):
     for i, name in enumerate(names):
         q, offset = p.copy(), 1e-5
         if name == "encoder_offset":
-            step = 1e-9 * 2.5e-3
+            step = 1e-8 * 2.5e-3
             offset += step
         else:
-            step = 1e-9 * max(1.0, abs(p[PARAMETER_INDEX[name]]))
+            step = 1e-8 * max(1.0, abs(p[PARAMETER_INDEX[name]]))
             q[PARAMETER_INDEX[name]] += step
         change = prediction.ias(q, offset) - base
         linear = jacobian[:, i] * step
