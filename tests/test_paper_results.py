@@ -102,13 +102,34 @@ def test_table_4_fault_ser_grows_with_the_mesh_harmonic(computed):
 
 @pytest.mark.slow
 def test_golden_master(computed):
+    """The shipped scenarios' numbers, to 1e-4, where the physics sets them.
+
+    What the simulator's own error sets is not a golden number: CVODES is adaptive, and the
+    same code on another machine (an AMD EPYC, December 2026, against the machine the file
+    was written on) moved the healthy record's lines at the fault orders, which are zero in
+    the physics, from 4e-10 to 8e-10 rad/s, its SER by 6-9 %, its reconstruction's rms by
+    18 % and that residue's kurtosis from 2.27 to 2.64, while the other numbers moved by at
+    most 2.5e-5 of themselves, but for the eccentricity's reconstructed kurtosis (2.7e-4) and
+    its line at order 24, 3.4e-7 rad/s off by 2.4e-10 (the residue) (measured). So the
+    healthy record's residue is bounded in ``test_the_papers_pattern_holds``, not compared
+    here; a line's amplitude is compared to 1e-8 of the peak-to-peak IAS (2e-9 rad/s, five
+    times that residue) or 1e-4 of itself; and the reconstructed kurtosis, a fourth moment of
+    a reconstruction 4e-3 of the raw rms, to 1e-3 (the eccentricity's moved 2.7e-4)."""
     golden = json.loads((GOLDEN / "paper_conditions.json").read_text())
     for name, expected in golden.items():
         got = computed[name]
-        for key in ("kurtosis_raw", "kurtosis_reconstructed", "carrier_ias_peak_to_peak"):
+        residue = name == "healthy"
+        for key in ("kurtosis_raw", "carrier_ias_peak_to_peak"):
             assert got[key] == pytest.approx(expected[key], rel=1e-4), (name, key)
-        assert got["ser"] == pytest.approx(expected["ser"], rel=1e-4, abs=1e-9), name
+        if not residue:
+            assert got["kurtosis_reconstructed"] == pytest.approx(
+                expected["kurtosis_reconstructed"], rel=1e-3
+            ), name
+            assert got["ser"] == pytest.approx(expected["ser"], rel=1e-4), name
+        floor = 1e-8 * expected["carrier_ias_peak_to_peak"]
         for order, amplitude in expected["amplitude_at_order"].items():
+            if residue and amplitude < floor:
+                continue  # zero in the physics: the residue (above)
             assert got["amplitude_at_order"][order] == pytest.approx(
-                amplitude, rel=1e-4, abs=1e-9 * expected["carrier_ias_peak_to_peak"]
+                amplitude, rel=1e-4, abs=floor
             ), (name, order)
