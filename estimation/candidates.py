@@ -33,6 +33,7 @@ import numpy as np
 
 from .fit import PeriodicResiduals, solve
 from .result import CandidateFit
+from .severe_faults import severe_fault_start
 from .starts import eccentricity_seeds, offset_seeds, tooth_scores
 from .uncertainty import CHI2_1_95, Z95, correlation, covariance, depth_and_phase
 from .unknowns import FAULT_LOSSES, EstimationProblem, fault_loss_of
@@ -289,6 +290,7 @@ class Ladder:
         fits["localized fault"] = self.run(
             "localized fault", self._fault_starts(fits["healthy"], scores)
         )
+        fits["localized fault"] = self._severe(fits, teeth, notes)
         if mech.first_order:
             seeds = offset_seeds(
                 res_h, out_h.theta, out_h.jacobian, self.settings.eccentricity_starts
@@ -312,6 +314,27 @@ class Ladder:
         fits["eccentricity"] = self.run("eccentricity", starts)
         fits["both"] = self.run("both", self._both_starts(fits, teeth, notes))
         return fits, notes
+
+    def _severe(self, fits, teeth, notes) -> CandidateFit:
+        """The fault fit, or a better one from a severe start (:mod:`.severe_faults`)."""
+        fault = fits["localized fault"]
+        start, note = severe_fault_start(self, fault, fits["healthy"], teeth, Start)
+        if note is not None:
+            notes["severe_fault"] = note
+        if start is None:
+            return fault
+        kept = self.outcomes["localized fault"]
+        refit = self.run("localized fault", [start])
+        if refit.converged and refit.chi_square < fault.chi_square:
+            refit = dataclasses.replace(
+                refit,
+                starts=(*fault.starts, *refit.starts),
+                iterations=fault.iterations + refit.iterations,
+                seconds=fault.seconds + refit.seconds,
+            )
+            return refit
+        self.outcomes["localized fault"] = kept
+        return fault
 
     def _fault_starts(self, healthy, scores) -> list[Start]:
         top = scores[0].chi2_decrease

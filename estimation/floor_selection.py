@@ -23,7 +23,13 @@ from planetias.model.dynamics import PARAMETER_NAMES
 from .candidates import CANDIDATES
 from .preparation import model_floor
 
-__all__ = ["at_its_floor", "floor_matters", "nested_in", "simplest_at_its_floor"]
+__all__ = [
+    "at_its_floor",
+    "floor_matters",
+    "kept_at_the_floor",
+    "nested_in",
+    "simplest_at_its_floor",
+]
 
 log = logging.getLogger(__name__)
 
@@ -85,6 +91,23 @@ def simplest_at_its_floor(identifier, verdict, fits, average, noise, floor, note
         )
         log.info("%s", notes["floor_selection"])
         verdict = name
+
+
+def kept_at_the_floor(evidence, criterion_best: str, kept: str) -> tuple:
+    """The evidence with its words mended where :func:`simplest_at_its_floor` kept ``kept``
+    over the criterion's best ``criterion_best``: that one no longer reads ``selected``
+    beside a verdict it is not (the numbers stay as the criterion gave them)."""
+    if kept == criterion_best:
+        return tuple(evidence)
+    words = {
+        criterion_best: f"lowest criterion, not kept: {kept} fits to the simulator's floor "
+        "(identification_notes.floor_selection)",
+        kept: f"kept over {criterion_best}: it fits to the simulator's floor",
+    }
+    return tuple(
+        dataclasses.replace(e, strength=words[e.candidate]) if e.candidate in words else e
+        for e in evidence
+    )
 
 
 def floor_matters(identifier, average, noise, floor) -> bool:

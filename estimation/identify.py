@@ -36,7 +36,7 @@ from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
 from .candidates import Ladder
 from .data import MeasuredIAS
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
-from .floor_selection import at_its_floor, simplest_at_its_floor
+from .floor_selection import at_its_floor, kept_at_the_floor, simplest_at_its_floor
 from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
 from .prediction import PeriodicPrediction
@@ -66,7 +66,15 @@ OTHER_GEAR_VERDICTS = {
 }
 """The verdict each ring or planet candidate stands for."""
 
-RESULT_NOTES = ("ring_candidates", "planet_candidates", "fault_planet", "floor_selection")
+RESULT_NOTES = (
+    "ring_candidates",
+    "planet_candidates",
+    "fault_planet",
+    "floor_selection",
+    "severe_fault",
+    "severe_ring_fault",
+    "severe_planet_fault",
+)
 """The notes an identification result keeps (what was fitted beside the sun's candidates)."""
 
 
@@ -287,7 +295,7 @@ class Identifier:
                 "beat the sun's candidates"
             )
             return None
-        ring_fits = ladder.fit_ring(rescored, scores)
+        ring_fits = ladder.fit_ring(rescored, scores, notes)
         notes["ring_candidates"] = f"fitted over the ring's period of {ladder.lines} lines"
         notes["gears_fitted"] = (*notes.get("gears_fitted", ("sun",)), "ring")
         return RingOutcome(ladder, rescored, ring_fits)
@@ -321,9 +329,11 @@ class Identifier:
                     fit,
                     fits,
                 )
+        best = verdict
         verdict, at_floor = simplest_at_its_floor(
             self, verdict, fits, average, quality.noise_rms, floor, notes
         )
+        evidence = kept_at_the_floor(evidence, best, verdict)
         gear = "sun" if verdict in ("localized fault", "both") else None
         other = self._other_gear(ring, planet, fits, notes)
         if other is not None:

@@ -41,6 +41,7 @@ from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
 from .ring_candidates import criterion_of, sun_fits_over
 from .selection import compare
+from .severe_faults import severe_fault_start
 from .starts import tooth_scores
 
 __all__ = [
@@ -98,6 +99,7 @@ class PlanetLadder(Ladder):
         super().__init__(identifier, average, min(noise, paired), floor, {}, progress)
         self.prediction = identifier.gear_prediction("planet")
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
+        self.severe_note = None  # the severe starts' (:mod:`.severe_faults`), after fit()
 
     def fit(self, healthy) -> tuple:
         """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score."""
@@ -126,7 +128,20 @@ class PlanetLadder(Ladder):
             )
             for i, sc in chosen
         ]
-        return self.run("planet fault", starts), scores
+        fault = self.run("planet fault", starts)
+        placements = [(i, t) for i in range(self.planets) for t in range(g.planet_teeth)]
+        start, note = severe_fault_start(self, fault, healthy, placements, Start, "planet")
+        self.severe_note = note
+        if start is not None:
+            refit = self.run("planet fault", [start])
+            if refit.converged and refit.chi_square < fault.chi_square:
+                fault = dataclasses.replace(
+                    refit,
+                    starts=(*fault.starts, *refit.starts),
+                    iterations=fault.iterations + refit.iterations,
+                    seconds=fault.seconds + refit.seconds,
+                )
+        return fault, scores
 
     def fit_beside(self, fault, ecc) -> CandidateFit:
         """The planet fault beside the eccentricity: from each fit with the other's effect,
@@ -243,6 +258,8 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
     fit, _ = ladder.fit(rescored["healthy"])
+    if ladder.severe_note is not None:
+        notes["severe_planet_fault"] = ladder.severe_note
     fits = {"planet fault": fit}
     criterion = identifier.settings.criterion
     ecc = rescored.get("eccentricity")

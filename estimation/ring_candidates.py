@@ -48,6 +48,7 @@ from .candidates import RING_CANDIDATES, Ladder, Start
 from .data import period_scatter_noise
 from .reporting import condition_estimates
 from .result import Estimate
+from .severe_faults import severe_fault_start
 from .starts import tooth_scores
 
 __all__ = [
@@ -183,10 +184,11 @@ class RingLadder(Ladder):
         theta = res.problem.theta_of(fit.values)
         return tooth_scores(res, theta, res.jacobian(theta), range(self.scored), "ring")
 
-    def fit_ring(self, sun_fits: dict, scores: list) -> dict:
+    def fit_ring(self, sun_fits: dict, scores: list, notes: dict) -> dict:
         """The ring fault's fit, and beside the eccentricity where both are seen: the ring
         fault's and the eccentricity fit's criteria each below the healthy fit's."""
         fits = {"ring fault": self.run("ring fault", self._fault_starts(sun_fits, scores))}
+        fits["ring fault"] = self._severe(fits["ring fault"], sun_fits["healthy"], notes)
         ecc = sun_fits.get("eccentricity")
         criterion = self.settings.criterion
         healthy = criterion_of(sun_fits["healthy"], criterion)
@@ -199,6 +201,23 @@ class RingLadder(Ladder):
                 "ring fault and eccentricity", self._both_starts(fits["ring fault"], ecc)
             )
         return fits
+
+    def _severe(self, fault, healthy, notes):
+        """The ring fault's fit, or a better one from a severe start (:mod:`.severe_faults`)."""
+        start, note = severe_fault_start(self, fault, healthy, range(self.classes), Start, "ring")
+        if note is not None:
+            notes["severe_ring_fault"] = note
+        if start is None:
+            return fault
+        refit = self.run("ring fault", [start])
+        if refit.converged and refit.chi_square < fault.chi_square:
+            return dataclasses.replace(
+                refit,
+                starts=(*fault.starts, *refit.starts),
+                iterations=fault.iterations + refit.iterations,
+                seconds=fault.seconds + refit.seconds,
+            )
+        return fault
 
     def _fault_starts(self, sun_fits, scores) -> list[Start]:
         healthy = sun_fits["healthy"].values

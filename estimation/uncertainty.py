@@ -128,7 +128,11 @@ def correlation(cov: np.ndarray) -> np.ndarray:
 
 
 def interval(value: float, std: float, lower: float = -math.inf, upper: float = math.inf):
-    """95 % interval ``value +- 1.96 std`` clipped to ``[lower, upper]``."""
+    """95 % interval ``value +- 1.96 std`` clipped to ``[lower, upper]``, widened to hold the
+    value itself where a fit's box lets it past them (a depth from two components each
+    within its bound reaches ``sqrt(2)`` times the bound: 0.917 for 0.9 was reported with
+    the interval [0.788, 0.9], measured)."""
+    lower, upper = min(lower, value), max(upper, value)
     if not math.isfinite(std):
         return (lower, upper)
     return (max(lower, value - Z95 * std), min(upper, value + Z95 * std))

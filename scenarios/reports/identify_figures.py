@@ -131,10 +131,12 @@ def _interval_panel(ax, estimate, label: str, truth_hint: str = "") -> None:
         ax.set_title(label, fontsize=9)
         return
     low, high = estimate.ci95
-    ax.errorbar([value], [0], xerr=[[value - low], [high - value]], fmt="o", color="C3", capsize=5)
+    errors = [[max(value - low, 0.0)], [max(high - value, 0.0)]]  # a value at its bound
+    ax.errorbar([value], [0], xerr=errors, fmt="o", color="C3", capsize=5)
     ax.set_yticks([])
     std = "" if estimate.std is None else f" ± {estimate.std:.3g}"
     ax.set_title(f"{label}: {value:.4g}{std}  [{low:.4g}, {high:.4g}]{truth_hint}", fontsize=9)
+    low, high = min(low, value), max(high, value)
     pad = max(high - low, 1e-9) * 0.6
     ax.set_xlim(low - pad, high + pad)
 

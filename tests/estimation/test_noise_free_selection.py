@@ -24,3 +24,9 @@ def test_a_noise_free_severe_fault_is_not_given_an_eccentricity_of_the_simulator
     assert "localized fault kept over both" in doc["identification_notes"]["floor_selection"]
     assert abs(doc["tooth_stiffness_loss"]["value"] - 0.8) < 1e-3
     assert doc["adequacy"]["adequate"]
+    # the report's evidence agrees with the verdict: 'both' has the lowest BIC, but does not
+    # read 'selected' beside a verdict it is not
+    strengths = {e["candidate"]: e["strength"] for e in doc["evidence"]}
+    assert strengths["both"].startswith("lowest criterion, not kept")
+    assert strengths["localized fault"].startswith("kept over both")
+    assert "selected" not in strengths.values()

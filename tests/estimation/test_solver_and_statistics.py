@@ -195,3 +195,13 @@ def test_covariance_with_a_noise_spectrum():
     colored, _ = covariance(x, 2.0, np.ones(2), spectrum=differenced)
     assert colored[1, 1] == pytest.approx(4.0 / m, rel=1e-9)  # 4 at Nyquist, not 2
     assert colored[0, 0] == pytest.approx(0.0, abs=1e-12)  # no power at order zero
+
+
+def test_an_interval_holds_its_value_where_the_box_lets_the_value_past_the_bound():
+    """A depth from two components each within 0.9 reached 0.917 and was reported with the
+    interval [0.788, 0.9] (measured on a 0.99 sun fault, a figure crashed on it)."""
+    low, high = interval(0.9166, 0.0656, 0.0, 0.9)
+    assert low == pytest.approx(0.9166 - Z95 * 0.0656, rel=1e-12)
+    assert high == 0.9166
+    assert interval(0.5, 0.1, 0.0, 0.9) == pytest.approx((0.5 - 0.196, 0.5 + 0.196), rel=1e-4)
+    assert interval(0.5, math.inf, 0.0, 0.9) == (0.0, 0.9)
