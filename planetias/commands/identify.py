@@ -178,25 +178,38 @@ def identify_command(args) -> int:
         except SimulationError as error:
             raise CommandFailed(str(error)) from None
     doc = fit.to_dict()
+    failed = document = None
     if args.out:
         from planetias.infrastructure.atomic import atomic_output_dir
         from planetias.scenarios.reports.figure_io import save_figure
         from planetias.scenarios.reports.identify_figures import estimates_figure, residual_figure
 
+        figures = (
+            ("fit.png", fit.plot),
+            ("residual.png", lambda: residual_figure(fit.result, prepared.ppr)),
+            ("estimates.png", lambda: estimates_figure(fit.result)),
+        )
         with (
             step("writing the figures", quiet=args.quiet),
             atomic_output_dir(args.out) as out,
         ):
-            out.write_json("identification.json", doc)
-            save_figure(fit.plot(), out.path("fit.png"))
-            save_figure(residual_figure(fit.result, prepared.ppr), out.path("residual.png"))
-            save_figure(estimates_figure(fit.result), out.path("estimates.png"))
+            document = out.write_json("identification.json", doc)
+            for name, draw in figures:
+                try:  # a figure that cannot be drawn does not take the identification with it
+                    save_figure(draw(), out.path(name))
+                except Exception as error:  # reported below, exit status 1
+                    failed = failed or f"{name}: {type(error).__name__}: {error}"
         if not args.quiet and not args.json:
             print(f"wrote {', '.join(str(p) for p in out.written)}", file=sys.stderr)
     if args.json:
         emit_json(doc)
     else:
         say_identification(doc)
+    if failed is not None:
+        raise CommandFailed(
+            f"the identification is written ({document}), but a figure could not be drawn "
+            f"({failed}); please report it"
+        )
     return 0
 
 

@@ -169,3 +169,28 @@ def test_both_conditions_end_to_end(identifier, tmp_path, capsys):
         assert (out_dir / figure).stat().st_size > 0
     saved = json.loads((out_dir / "identification.json").read_text())
     assert saved["verdict"] == "both"
+
+
+def test_a_figure_that_cannot_be_drawn_does_not_take_the_identification_with_it(
+    identifier, tmp_path, capsys, monkeypatch
+):
+    """A depth past its bound once made the estimates figure raise, and the output folder,
+    written as a set, kept nothing of a minute's identification."""
+    from planetias.scenarios.reports import identify_figures
+
+    def broken(result):
+        raise RuntimeError("cannot draw")
+
+    monkeypatch.setattr(identify_figures, "estimates_figure", broken)
+    path = record(identifier, tmp_path / "healthy.npz", "healthy", 2500)
+    out_dir = tmp_path / "out"
+    code, out, err = run(
+        capsys, "identify", str(path), "--scenario", "paper/healthy", "--json", "-q",
+        "--out", str(out_dir),
+    )  # fmt: skip
+    assert code == 1
+    assert "estimates.png: RuntimeError: cannot draw" in err and "please report it" in err
+    doc = json.loads(out)
+    saved = json.loads((out_dir / "identification.json").read_text())
+    assert saved["verdict"] == doc["verdict"]
+    assert (out_dir / "fit.png").stat().st_size > 0 and not (out_dir / "estimates.png").exists()
