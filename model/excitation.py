@@ -28,6 +28,9 @@ iterates with by an ulp (2.7e-6 rad/s of carrier IAS over a turn of ``paper/heal
 measured), where the right-hand side itself is the same to the bit. A model without them is
 the model as it was, to the bit; a nonzero loss of a fault it does not hold is refused.
 
+A mesh cannot pull: each mesh's stiffness, faults included, is floored smoothly at 1 % of its
+mean before Eq. 14's modulation (:mod:`.contact_floor`); above that nothing changes to the bit.
+
 Smoothness (an adaptive integrator needs a smooth right-hand side): the healthy mesh stiffness
 is a Fourier series in the mesh angle, as in the paper (Section 3.1); each faulty pair's
 stiffness drop is the same truncated Fourier series over one revolution of its tooth relative
