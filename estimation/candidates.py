@@ -290,7 +290,6 @@ class Ladder:
         fits["localized fault"] = self.run(
             "localized fault", self._fault_starts(fits["healthy"], scores)
         )
-        fits["localized fault"] = self._severe(fits, teeth, notes)
         if mech.first_order:
             seeds = offset_seeds(
                 res_h, out_h.theta, out_h.jacobian, self.settings.eccentricity_starts
@@ -313,12 +312,17 @@ class Ladder:
         ]
         fits["eccentricity"] = self.run("eccentricity", starts)
         fits["both"] = self.run("both", self._both_starts(fits, teeth, notes))
+        severe = self._severe(fits, teeth, notes)
+        if severe is not fits["localized fault"]:  # and 'both' again, from it
+            fits["localized fault"] = severe
+            fits["both"] = self.run("both", self._both_starts(fits, teeth, notes))
         return fits, notes
 
     def _severe(self, fits, teeth, notes) -> CandidateFit:
         """The fault fit, or a better one from a severe start (:mod:`.severe_faults`)."""
         fault = fits["localized fault"]
-        start, note = severe_fault_start(self, fault, fits["healthy"], teeth, Start)
+        others = (fits["eccentricity"], fits["both"])
+        start, note = severe_fault_start(self, fault, fits["healthy"], teeth, Start, others=others)
         if note is not None:
             notes["severe_fault"] = note
         if start is None:

@@ -101,8 +101,10 @@ class PlanetLadder(Ladder):
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
         self.severe_note = None  # the severe starts' (:mod:`.severe_faults`), after fit()
 
-    def fit(self, healthy) -> tuple:
-        """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score."""
+    def fit(self, healthy, others=()) -> tuple:
+        """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score;
+        ``others``, the sun's candidates over the planet's period, decide whether the severe
+        starts are tried (:mod:`.severe_faults`)."""
         g = self.identifier.model.params.gearset
         res = self.residuals(healthy.unknowns, healthy.values)
         theta = res.problem.theta_of(healthy.values)
@@ -130,7 +132,9 @@ class PlanetLadder(Ladder):
         ]
         fault = self.run("planet fault", starts)
         placements = [(i, t) for i in range(self.planets) for t in range(g.planet_teeth)]
-        start, note = severe_fault_start(self, fault, healthy, placements, Start, "planet")
+        start, note = severe_fault_start(
+            self, fault, healthy, placements, Start, "planet", others=others
+        )
         self.severe_note = note
         if start is not None:
             refit = self.run("planet fault", [start])
@@ -257,7 +261,7 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
         return None
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
-    fit, _ = ladder.fit(rescored["healthy"])
+    fit, _ = ladder.fit(rescored["healthy"], rescored.values())
     if ladder.severe_note is not None:
         notes["severe_planet_fault"] = ladder.severe_note
     fits = {"planet fault": fit}

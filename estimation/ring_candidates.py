@@ -188,7 +188,7 @@ class RingLadder(Ladder):
         """The ring fault's fit, and beside the eccentricity where both are seen: the ring
         fault's and the eccentricity fit's criteria each below the healthy fit's."""
         fits = {"ring fault": self.run("ring fault", self._fault_starts(sun_fits, scores))}
-        fits["ring fault"] = self._severe(fits["ring fault"], sun_fits["healthy"], notes)
+        fits["ring fault"] = self._severe(fits["ring fault"], sun_fits, notes)
         ecc = sun_fits.get("eccentricity")
         criterion = self.settings.criterion
         healthy = criterion_of(sun_fits["healthy"], criterion)
@@ -202,9 +202,12 @@ class RingLadder(Ladder):
             )
         return fits
 
-    def _severe(self, fault, healthy, notes):
+    def _severe(self, fault, sun_fits, notes):
         """The ring fault's fit, or a better one from a severe start (:mod:`.severe_faults`)."""
-        start, note = severe_fault_start(self, fault, healthy, range(self.classes), Start, "ring")
+        start, note = severe_fault_start(
+            self, fault, sun_fits["healthy"], range(self.classes), Start, "ring",
+            others=sun_fits.values(),
+        )  # fmt: skip
         if note is not None:
             notes["severe_ring_fault"] = note
         if start is None:

@@ -9,8 +9,8 @@ of 0.99 on Table 1's set scored zero at its own tooth (teeth 0 and 6 first), and
 there stopped at a loss of 0.21, 22,000 times the floor (measured, noise-free, tooth 9), where
 0.97 was still found from the screen.
 
-So where the fault fit leaves the recording unexplained, every tooth the screen scored is also
-tried at :data:`SEVERE_LOSS`, nonlinearly: one prediction each at the healthy fit's operating
+So where no candidate explains the recording, every tooth the screen scored is also tried at
+:data:`SEVERE_LOSS`, nonlinearly: one prediction each at the healthy fit's operating
 point and one at the scenario's (a severe fault pulls the healthy fit's load and damping far
 off). The best of them starts one more fault fit, kept where it ends lower.
 """
@@ -37,7 +37,7 @@ _NAMES = {
 _OPERATING_POINT = ("input_speed", "load_torque", "mesh_damping_ratio", "mesh_stiffness_factor")
 
 
-def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun"):
+def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun", others=()):
     """A start of a gear's fault at :data:`SEVERE_LOSS`, or None, and a note.
 
     Parameters
@@ -52,6 +52,9 @@ def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun"):
         :class:`.candidates.Start`.
     gear : {'sun', 'ring', 'planet'}
         Whose tooth (:data:`_NAMES`).
+    others : iterable of CandidateFit or None
+        The other candidates fitted: where one of them explains the recording (an
+        eccentricity, say, which a fault alone cannot), nothing is tried.
 
     Returns
     -------
@@ -60,8 +63,9 @@ def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun"):
         severe start ends below it (the note says so).
     """
     threshold = ladder.settings.adequacy_threshold
-    if fault.chi_square <= threshold**2 * fault.dof:
-        return None, None
+    for fit in (fault, *others):
+        if fit is not None and fit.converged and fit.chi_square <= threshold**2 * fit.dof:
+            return None, None
     loss_name, tooth_name, word = _NAMES[gear]
     unknowns = fault.unknowns
     best = (math.inf, None, None)
