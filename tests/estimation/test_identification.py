@@ -111,6 +111,9 @@ def test_identification_of_each_condition(identifier, recorded, condition):
     assert evidence[result.verdict].delta_bic == 0.0
     for fit in result.fits.values():  # a standard solver's stopping rules: all converge
         assert fit.converged, (fit.candidate, fit.message)
+    # a recording some candidate explains does not pay for the severe starts (an
+    # eccentricity's fault fit alone is inadequate: they once ran on every one)
+    assert not any(key.startswith("severe") for key in result.notes), result.notes
 
 
 @pytest.mark.slow
