@@ -33,7 +33,7 @@ import numpy as np
 
 from .fit import PeriodicResiduals, solve
 from .result import CandidateFit
-from .severe_faults import severe_fault_start
+from .severe_faults import severe_fault_start, the_better_fit
 from .starts import eccentricity_seeds, offset_seeds, tooth_scores
 from .uncertainty import CHI2_1_95, Z95, correlation, covariance, depth_and_phase
 from .unknowns import FAULT_LOSSES, EstimationProblem, fault_loss_of
@@ -327,18 +327,7 @@ class Ladder:
             notes["severe_fault"] = note
         if start is None:
             return fault
-        kept = self.outcomes["localized fault"]
-        refit = self.run("localized fault", [start])
-        if refit.converged and refit.chi_square < fault.chi_square:
-            refit = dataclasses.replace(
-                refit,
-                starts=(*fault.starts, *refit.starts),
-                iterations=fault.iterations + refit.iterations,
-                seconds=fault.seconds + refit.seconds,
-            )
-            return refit
-        self.outcomes["localized fault"] = kept
-        return fault
+        return the_better_fit(fault, self.run("localized fault", [start]))
 
     def _fault_starts(self, healthy, scores) -> list[Start]:
         top = scores[0].chi2_decrease

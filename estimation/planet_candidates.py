@@ -41,7 +41,7 @@ from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
 from .ring_candidates import criterion_of, sun_fits_over
 from .selection import compare
-from .severe_faults import severe_fault_start
+from .severe_faults import severe_fault_start, the_better_fit
 from .starts import tooth_scores
 
 __all__ = [
@@ -137,14 +137,7 @@ class PlanetLadder(Ladder):
         )
         self.severe_note = note
         if start is not None:
-            refit = self.run("planet fault", [start])
-            if refit.converged and refit.chi_square < fault.chi_square:
-                fault = dataclasses.replace(
-                    refit,
-                    starts=(*fault.starts, *refit.starts),
-                    iterations=fault.iterations + refit.iterations,
-                    seconds=fault.seconds + refit.seconds,
-                )
+            fault = the_better_fit(fault, self.run("planet fault", [start]))
         return fault, scores
 
     def fit_beside(self, fault, ecc) -> CandidateFit:

@@ -48,7 +48,7 @@ from .candidates import RING_CANDIDATES, Ladder, Start
 from .data import period_scatter_noise
 from .reporting import condition_estimates
 from .result import Estimate
-from .severe_faults import severe_fault_start
+from .severe_faults import severe_fault_start, the_better_fit
 from .starts import tooth_scores
 
 __all__ = [
@@ -212,15 +212,7 @@ class RingLadder(Ladder):
             notes["severe_ring_fault"] = note
         if start is None:
             return fault
-        refit = self.run("ring fault", [start])
-        if refit.converged and refit.chi_square < fault.chi_square:
-            return dataclasses.replace(
-                refit,
-                starts=(*fault.starts, *refit.starts),
-                iterations=fault.iterations + refit.iterations,
-                seconds=fault.seconds + refit.seconds,
-            )
-        return fault
+        return the_better_fit(fault, self.run("ring fault", [start]))
 
     def _fault_starts(self, sun_fits, scores) -> list[Start]:
         healthy = sun_fits["healthy"].values

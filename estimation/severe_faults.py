@@ -17,9 +17,10 @@ off). The best of them starts one more fault fit, kept where it ends lower.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
-__all__ = ["SEVERE_LOSS", "severe_fault_start"]
+__all__ = ["SEVERE_LOSS", "severe_fault_start", "the_better_fit"]
 
 #: The loss the severe starts are tried at [-]: above the 0.9 to which the screen's starts
 #: are clipped, below the bound of 1.
@@ -35,6 +36,19 @@ _NAMES = {
 #: The nuisance unknowns a severe fault pulls off in the healthy fit, taken from the scenario
 #: for the second base.
 _OPERATING_POINT = ("input_speed", "load_torque", "mesh_damping_ratio", "mesh_stiffness_factor")
+
+
+def the_better_fit(fault, refit):
+    """``refit`` (from a severe start) where it converged lower than ``fault``, with both
+    fits' starts, iterations and time; else ``fault``."""
+    if not (refit.converged and refit.chi_square < fault.chi_square):
+        return fault
+    return dataclasses.replace(
+        refit,
+        starts=(*fault.starts, *refit.starts),
+        iterations=fault.iterations + refit.iterations,
+        seconds=fault.seconds + refit.seconds,
+    )
 
 
 def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun", others=()):
