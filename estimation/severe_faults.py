@@ -84,7 +84,8 @@ def severe_fault_start(ladder, fault, healthy, teeth, start_type, gear="sun", ot
     unknowns = fault.unknowns
     best = (math.inf, None, None)
     reference = {k: v for k, v in ladder.reference.items() if k in _OPERATING_POINT}
-    bases = [healthy.values] + ([{**healthy.values, **reference}] if reference else [])
+    scenario = {**healthy.values, **reference}
+    bases = [healthy.values] + ([scenario] if scenario != healthy.values else [])
     for base in bases:
         for placed in teeth:
             planet, tooth = placed if gear == "planet" else (None, placed)

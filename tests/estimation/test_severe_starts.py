@@ -123,6 +123,13 @@ def test_each_gear_sets_its_own_tooth_and_loss(gear, teeth, loss, placed):
     assert len(ladder.seen) == len(list(teeth))  # no scenario operating point: one base
 
 
+def test_a_scenario_that_agrees_with_the_healthy_fit_is_not_predicted_twice():
+    healthy = fit(60e3)
+    ladder = StandIn(sun_score, reference=dict(healthy.values))
+    severe_fault_start(ladder, fit(50e3), healthy, range(7), Start)
+    assert len(ladder.seen) == 7
+
+
 def test_a_refit_is_kept_only_where_it_converged_lower():
     fault = fit(500.0)
     assert the_better_fit(fault, fit(400.0, converged=False)) is fault
