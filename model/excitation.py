@@ -28,6 +28,9 @@ iterates with by an ulp (2.7e-6 rad/s of carrier IAS over a turn of ``paper/heal
 measured), where the right-hand side itself is the same to the bit. A model without them is
 the model as it was, to the bit; a nonzero loss of a fault it does not hold is refused.
 
+The same expressions in numpy at a set of nodes, with their derivatives, are the mixin
+:class:`~.node_stiffness.NodeStiffness` (what the identification's discretisation evaluates).
+
 A mesh cannot pull: each mesh's stiffness, faults included, is floored smoothly at 1 % of its
 mean before Eq. 14's modulation (:mod:`.contact_floor`); above that nothing changes to the bit.
 
@@ -54,6 +57,8 @@ from .faults import FAULT_LOCATIONS
 from .fourier import FourierSeries
 from .geometry import PlanetaryGearSet
 from .mesh_values import ConstantPair, MeshStiffnessValues, PairCurve
+from .node_memo import NodeMemo
+from .node_stiffness import FAULT_PARAMETERS, NodeStiffness, planet_weight
 from .parameter_vector import PARAMETER_INDEX
 from .parameters import Condition, StiffnessOptions, SunEccentricity, SunToothFault
 
@@ -66,15 +71,6 @@ __all__ = [
     "build_excitation",
 ]
 
-#: Names of the fault parameters the excitation takes, after the four of the sun's.
-FAULT_PARAMETERS = (
-    "planet_fault_loss",
-    "planet_fault_tooth",
-    "planet_fault_planet",
-    "ring_fault_loss",
-    "ring_fault_tooth",
-)
-
 
 def _mesh_series(pair, harmonics: int) -> FourierSeries:
     """Fourier series of a mesh's total stiffness over one mesh cycle (period 1)."""
@@ -84,12 +80,7 @@ def _mesh_series(pair, harmonics: int) -> FourierSeries:
     return FourierSeries.fit(grid, pair.mesh_total(grid), 1.0, harmonics)
 
 
-def _planet_weight(planet, i: int, fmax, fabs):
-    """``max(0, 1 - |planet - i|)``: 1 at planet i, 0 at the other integers [-]."""
-    return fmax(0.0, 1.0 - fabs(planet - i))
-
-
-class MeshExcitation:
+class MeshExcitation(NodeStiffness):
     """Mesh stiffness of the N sun-planet and N ring-planet meshes versus carrier angle.
 
     Parameters
@@ -187,6 +178,7 @@ class MeshExcitation:
             )
         self._planet_ring_offsets = planet_tooth_ring_offsets(g)
         self._ring_offsets = ring_tooth_offsets(g)
+        self._node_memo = NodeMemo()
 
     def fault_drop(self, v):
         """Smoothed stiffness drop of the faulty sun pair at s = 1 [N/m] (numpy, the exact
@@ -267,7 +259,7 @@ class MeshExcitation:
             ur = mesh + g.ring_planet_phases[i]
             v = np.mod(u + fault_tooth - offsets[i] + zs / 2, zs) - zs / 2
             v_ps, v_pr, v_r = self._planet_positions(i, u, ur, p_tooth, r_tooth)
-            weight = p_loss * _planet_weight(p_index, i, np.maximum, np.abs)
+            weight = p_loss * planet_weight(p_index, i, np.maximum, np.abs)
             k = self.sun_series(u) - stiffness_loss * self.fault_drop(v)
             kr = self.ring_series(ur)
             if with_planet:
@@ -323,7 +315,7 @@ class MeshExcitation:
             v = wrap_centred(u + fault_tooth - offsets[i] + zs / 2, zs, ca.floor)
             k = k - stiffness_loss * self.sun_pulse.spline(v)
             v_ps, v_pr, v_r = self._planet_positions(i, u, ur, planet_tooth, ring_tooth, ca.floor)
-            weight = planet_loss * _planet_weight(planet_index, i, ca.fmax, ca.fabs)
+            weight = planet_loss * planet_weight(planet_index, i, ca.fmax, ca.fabs)
             if with_planet:
                 k = k - weight * self.planet_pulses["sun_planet"].spline(v_ps)
             k = casadi_floor(k, self.sun_floor)
@@ -352,95 +344,6 @@ class MeshExcitation:
             phi, *(p[PARAMETER_INDEX[n]] for n in (*names, *FAULT_PARAMETERS))
         )
 
-    def model_values(
-        self,
-        phi,
-        stiffness_loss,
-        ecc_a,
-        ecc_b,
-        fault_tooth,
-        planet_loss=0.0,
-        planet_tooth=0.0,
-        planet_index=0.0,
-        ring_loss=0.0,
-        ring_tooth=0.0,
-    ) -> MeshStiffnessValues:
-        """The values of :meth:`casadi_stiffness` at carrier angles ``phi`` [rad], in numpy.
-
-        The same expressions evaluated numerically (each fault's drop by the same cubic
-        spline), with their exact derivatives: what the fixed-step discretisation of the
-        identification evaluates at its nodes. Eq. 14's modulation only. The derivatives
-        with respect to a planet's or the ring's loss are zero where :attr:`locations` does
-        not hold them (the loss must then be zero).
-        """
-        if self.eccentricity_model != "modulation":
-            raise ValueError(
-                f"numeric mesh stiffness of the {self.eccentricity_model!r} eccentricity model "
-                "is not available (the identification fits Eq. 14's modulation)"
-            )
-        with_planet, with_ring = self._check_losses(planet_loss, ring_loss)
-        g = self.gearset
-        phi = np.atleast_1d(np.asarray(phi, dtype=float))
-        zs, n = g.sun_teeth, g.planets
-        cycles_per_rad = g.ring_teeth / (2.0 * np.pi)
-        rate = g.ring_teeth / g.sun_teeth
-        mesh = cycles_per_rad * phi
-        offsets = self._faulty_offsets()
-        out = np.zeros((7, 2 * n, phi.size))
-        # every planet at once: (N, m) arrays, one value and one slope per series
-        u = mesh[None, :] + np.asarray(g.sun_planet_phases)[:, None]
-        ur = mesh[None, :] + np.asarray(g.ring_planet_phases)[:, None]
-        shifted = u + fault_tooth - offsets[:, None] + zs / 2
-        v = shifted - zs * np.floor(shifted / zs) - zs / 2
-        drop = self.sun_pulse.bspline(v)
-        value, slope = _value_and_slope(self.sun_series, u)
-        healthy = value - stiffness_loss * drop
-        slope = slope - stiffness_loss * self.sun_pulse.slope(v)
-        ring_k, ring_k_slope = _value_and_slope(self.ring_series, ur)
-        planets = np.arange(n)[:, None]
-        v_ps, v_pr, v_r = self._planet_positions(planets, u, ur, planet_tooth, ring_tooth)
-        share = _planet_weight(planet_index, planets, np.maximum, np.abs)
-        planet_drop = ring_planet_drop = ring_drop = np.zeros_like(u)
-        if with_planet:
-            pulse_s, pulse_r = (self.planet_pulses[m] for m in ("sun_planet", "ring_planet"))
-            planet_drop, ring_planet_drop = pulse_s.bspline(v_ps), pulse_r.bspline(v_pr)
-            healthy = healthy - planet_loss * share * planet_drop
-            slope = slope - planet_loss * share * pulse_s.slope(v_ps)
-            ring_k = ring_k - planet_loss * share * ring_planet_drop
-            ring_k_slope = ring_k_slope - planet_loss * share * pulse_r.slope(v_pr)
-        if with_ring:
-            ring_drop = self.ring_pulse.bspline(v_r)
-            ring_k = ring_k - ring_loss * ring_drop
-            ring_k_slope = ring_k_slope - ring_loss * self.ring_pulse.slope(v_r)
-        # the floor (:mod:`.contact_floor`), chained into every derivative
-        healthy, bend = floor_and_slope(healthy, self.sun_floor)
-        ring_k, ring_bend = floor_and_slope(ring_k, self.ring_floor)
-        x = rate * phi[None, :] - np.asarray(g.planet_angles)[:, None]
-        sin_x, cos_x = np.sin(x), np.cos(x)
-        factor = 1.0 + ecc_a * sin_x + ecc_b * cos_x
-        out[0, :n] = healthy * factor
-        out[1, :n] = -drop * bend * factor
-        out[2, :n] = healthy * sin_x
-        out[3, :n] = healthy * cos_x
-        out[4, :n] = cycles_per_rad * slope * bend * factor + healthy * rate * (
-            ecc_a * cos_x - ecc_b * sin_x
-        )
-        out[5, :n] = -share * planet_drop * bend * factor
-        out[0, n:] = ring_k
-        out[4, n:] = cycles_per_rad * ring_k_slope * ring_bend
-        if with_planet:
-            out[5, n:] = -share * ring_planet_drop * ring_bend
-        if with_ring:
-            out[6, n:] = -ring_drop * ring_bend
-        return MeshStiffnessValues(*out)
-
-    def model_values_of(self, phi, p) -> MeshStiffnessValues:
-        """:meth:`model_values` with its parameters taken from the vector ``p`` by name."""
-        names = ("stiffness_loss", "eccentricity_a", "eccentricity_b", "fault_tooth")
-        return self.model_values(
-            phi, *(float(p[PARAMETER_INDEX[n]]) for n in (*names, *FAULT_PARAMETERS))
-        )
-
     @property
     def mean_sun_planet(self) -> float:
         """Mean healthy sun-planet mesh stiffness [N/m]."""
@@ -463,13 +366,6 @@ class MeshExcitation:
             span = float(np.ptp(exact)) or float(np.max(np.abs(exact)))
             out[name] = float(np.max(np.abs(series(grid) - exact)) / span)
         return out
-
-
-def _value_and_slope(series: FourierSeries, x: np.ndarray):
-    """A series and its derivative at ``x``, from one cosine and one sine of the angle."""
-    angle = series.angular_frequency * x
-    cos, sin = np.cos(angle), np.sin(angle)
-    return series.casadi_from(cos, sin), series.derivative().casadi_from(cos, sin)
 
 
 def build_excitation(
