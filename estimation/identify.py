@@ -288,11 +288,31 @@ class Identifier:
             return None
         scores = ladder.scores(healthy)
         notes["ring_tooth_scores"] = {sc.tooth: sc.chi2_decrease for sc in scores}
-        if cannot_win(rescored, scores[0].chi2_decrease, self.settings.criterion):
+        criterion = self.settings.criterion
+        gain = scores[0].chi2_decrease
+        gains = {"healthy": gain, "eccentricity": gain}
+        beside = ""
+        ecc = rescored.get("eccentricity")
+        if (
+            ecc is not None
+            and ecc.converged
+            and cannot_win(rescored, {"healthy": gain}, criterion)
+            and not cannot_win(rescored, gains, criterion)
+        ):  # only beside the eccentricity could it win: scored there, its own base
+            scores_e = ladder.scores(ecc)
+            notes["ring_tooth_scores_beside_eccentricity"] = {
+                sc.tooth: sc.chi2_decrease for sc in scores_e
+            }
+            gains["eccentricity"] = scores_e[0].chi2_decrease
+            beside = (
+                f", and beside the eccentricity fit the best ({scores_e[0].tooth}) by "
+                f"{scores_e[0].chi2_decrease:.4g}"
+            )
+        if cannot_win(rescored, gains, criterion):
             notes["ring_candidates"] = (
                 f"not fitted: the best ring tooth ({scores[0].tooth}) would lower chi-square by "
-                f"{scores[0].chi2_decrease:.4g} (linearised), too little for a ring fault to "
-                "beat the sun's candidates"
+                f"{gain:.4g} (linearised){beside}, too little for a ring fault to beat the "
+                "sun's candidates"
             )
             return None
         ring_fits = ladder.fit_ring(rescored, scores, notes)

@@ -29,8 +29,14 @@ the ring fault's fit with the eccentricity's size and phase.
 The ring's candidates are not fitted (the reason is in the notes) in the multiple-shooting
 mode, for a period that is not a whole number of lines or a record shorter than two periods,
 and where they cannot win: where the best ring tooth's linearised chi-square gain leaves the
-ring's criterion above the best sun candidate's (:func:`cannot_win`). The ring fault beside an
-eccentricity is fitted where each is seen alone (its criterion below the healthy fit's).
+ring's criterion above the best sun candidate's (:func:`cannot_win`), scored against the
+healthy fit and, where only the ring fault beside the eccentricity could still win by that
+score, against the eccentricity fit, its own base: the healthy fit's residual holds the
+eccentricity's lines, which a ring tooth's signature shares in part, so the healthy score
+let the ring's fits run on every eccentricity recording of the paper's set (their gain
+beside the eccentricity was 7-15 against 500-650 beside the healthy fit; docs/performance.md
+section 3). The ring fault beside an eccentricity is fitted where each is seen alone (its
+criterion below the healthy fit's).
 """
 
 from __future__ import annotations
@@ -125,18 +131,25 @@ def criterion_of(fit, criterion: str, extra: int = 0) -> float:
     return fit.chi_square + penalty
 
 
-def cannot_win(rescored: dict, gain: float, criterion: str) -> bool:
-    """Whether no ring candidate can beat the best sun candidate (module notes): the ring
-    fault's criterion estimated from the healthy and the eccentricity fits' less ``gain``
-    (the best tooth's linearised chi-square gain: exact for a small loss, and for a large one
-    far above any penalty) with the ring's two extra unknowns (its loss and tooth)."""
+def cannot_win(rescored: dict, gains: dict, criterion: str) -> bool:
+    """Whether no ring candidate can beat the best sun candidate (module notes).
+
+    ``gains`` maps the sun fits a ring candidate is built on (``healthy`` for the ring fault,
+    ``eccentricity`` for the ring fault beside it) to the best ring tooth's linearised
+    chi-square gain there (exact for a small loss, and for a large one far above any
+    penalty); each such candidate's criterion is estimated as its base's, less that gain,
+    with the ring's two extra unknowns (its loss and tooth).
+    """
     converged = [f for f in rescored.values() if f.converged]
-    bases = [rescored[n] for n in ("healthy", "eccentricity") if n in rescored]
-    bases = [f for f in bases if f.converged]
+    bases = [
+        (rescored[name], gain)
+        for name, gain in gains.items()
+        if name in rescored and rescored[name].converged
+    ]
     if not converged or not bases:
         return False
     best_sun = min(criterion_of(f, criterion) for f in converged)
-    return min(criterion_of(f, criterion, 2) for f in bases) - gain > best_sun
+    return min(criterion_of(f, criterion, 2) - gain for f, gain in bases) > best_sun
 
 
 class RingLadder(Ladder):

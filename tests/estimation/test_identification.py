@@ -114,6 +114,11 @@ def test_identification_of_each_condition(identifier, recorded, condition):
     # a recording some candidate explains does not pay for the severe starts (an
     # eccentricity's fault fit alone is inadequate: they once ran on every one)
     assert not any(key.startswith("severe") for key in result.notes), result.notes
+    # nor for the ring's fits: a ring tooth's best linearised gain is far below its two
+    # unknowns' penalty (2 ln n = 20) beside each of these conditions' own base; beside the
+    # healthy fit the eccentricity's lines gave it 542 on this eccentricity record, and the
+    # ring's fits ran (docs/performance.md section 3)
+    assert result.notes["ring_candidates"].startswith("not fitted"), result.notes
 
 
 @pytest.mark.slow
