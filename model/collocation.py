@@ -293,7 +293,7 @@ class LineCollocation:
             solved[start:stop] = z
             summed[start:stop] = (ends @ z.reshape(count, s, -1)).reshape(count, 2, nq, -1)
 
-        over_blocks(block, steps)
+        over_blocks(block, steps, order=s * nq)
         m = m.reshape(steps, s * nq, s * nq)
         u_map, v_map, w_map = solved[..., :nq], solved[..., nq:-1], solved[..., -1]
         r_step, c_step = self._assemble(summed, alpha)

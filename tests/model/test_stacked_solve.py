@@ -8,8 +8,12 @@ import numpy as np
 import pytest
 
 from planetias.model.stacked_solve import (
+    BLOCK,
     MIN_PER_THREAD,
+    REFERENCE_ORDER,
+    block_of,
     over_blocks,
+    per_thread,
     solve_stack,
     thread_count,
 )
@@ -83,3 +87,33 @@ def test_a_block_s_error_is_raised(monkeypatch):
 def test_the_block_arguments_are_validated(count, block):
     with pytest.raises(ValueError, match=r"count=|block="):
         over_blocks(lambda start, stop: None, count, block)
+
+
+def test_larger_systems_split_and_block_sooner():
+    """The split's and the block's sizes were measured at 30 x 30; a system of 80 is about
+    19 times the work and 7 times the bytes, so 53 of them a thread pay and 144 fill a block
+    (the realistic set's 1,250 stage systems a sun period ran on one core at 1,000)."""
+    assert (per_thread(REFERENCE_ORDER), block_of(REFERENCE_ORDER)) == (MIN_PER_THREAD, BLOCK)
+    assert (per_thread(80), block_of(80)) == (53, 144)
+    assert per_thread(10**6) == 1 and block_of(10**6) == 1
+    assert per_thread(2) > MIN_PER_THREAD and block_of(2) > BLOCK
+
+
+@pytest.mark.parametrize(("order", "threads_used"), [(30, 1), (80, 2)])
+def test_the_systems_order_decides_the_threads(monkeypatch, order, threads_used):
+    import threading
+    import time
+
+    monkeypatch.setenv("PLANETIAS_THREADS", "2")
+    seen, sizes = set(), []
+
+    def work(start, stop):  # long enough that a second thread, if any, takes a share
+        seen.add(threading.get_ident())
+        sizes.append(stop - start)
+        time.sleep(0.02)
+
+    over_blocks(work, 1250, order=order)
+    assert len(seen) == threads_used
+    assert max(sizes) == min(block_of(order), 1250) and sum(sizes) == 1250
+    with pytest.raises(ValueError, match=r"order=0 must be"):
+        over_blocks(work, 10, order=0)
