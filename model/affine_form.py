@@ -36,9 +36,11 @@ __all__ = [
     "STATE",
     "AffineForm",
     "AffineParts",
+    "ExcitationDirection",
     "Excitations",
     "PartsDirection",
     "StiffnessDirection",
+    "SumDirection",
 ]
 
 ANGLE = "phi"
@@ -132,6 +134,39 @@ class PartsDirection:
 
     name: str
     change: AffineParts
+
+
+@dataclass(frozen=True)
+class ExcitationDirection:
+    """A direction of change given by what it does to every scalar excitation.
+
+    Attributes
+    ----------
+    name : str
+    changes : callable
+        ``changes(phi) -> (dk, de, dr)``: the change of each mesh stiffness (2N, m) [N/m],
+        of each sun mesh's transmission error and of its rate (N, m) [m, m/s] per unit of
+        the direction, None where one does not move.
+    """
+
+    name: str
+    changes: object
+
+
+@dataclass(frozen=True)
+class SumDirection:
+    """A direction that is the sum of others (a value that moves the structure and the
+    excitations at once: a planet's position, :mod:`.planet_positions`).
+
+    Attributes
+    ----------
+    name : str
+    terms : tuple
+        Directions of :meth:`AffineForm.change` (not parameter names).
+    """
+
+    name: str
+    terms: tuple
 
 
 def _along(derivative: AffineParts, j: int) -> AffineParts:
@@ -353,7 +388,14 @@ class AffineForm:
         if isinstance(direction, str) and direction == STATE:
             return out
         explicit = None
-        if isinstance(direction, StiffnessDirection):
+        if isinstance(direction, SumDirection):
+            for term in direction.terms:
+                out += self.change(term, parts, parts_derivative, exc, phi, x, rows, products)
+            return out
+        if isinstance(direction, ExcitationDirection):
+            dk, de, dr = direction.changes(phi)
+            j = None
+        elif isinstance(direction, StiffnessDirection):
             dk, de, dr, j = np.asarray(direction.dk(phi)), None, None, None
         elif isinstance(direction, PartsDirection):
             dk, de, dr, j = None, None, None, None

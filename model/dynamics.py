@@ -401,12 +401,12 @@ class PlanetaryModel:
             error, error_rate = self._sun_transmission_error(phi, p, omega_c)
         sun_f, ring_f = [], []
         for i in range(b.sun_deflection.shape[0]):
-            gs, gr = ca.DM(b.sun_deflection[i]), ca.DM(b.ring_deflection[i])
+            gs, gr = st["sun_deflection"][i, :].T, st["ring_deflection"][i, :].T
             fs = sun_k[i] * (ca.dot(gs, q) + error[i]) + xi_m * st["sun_planet_damping"] * (
                 ca.dot(gs, qdot) + error_rate[i]
             )
             fr = ring_k[i] * ca.dot(gr, q) + xi_m * st["ring_planet_damping"] * ca.dot(gr, qdot)
-            force = force - ca.DM(b.sun_force[i]) * fs - ca.DM(b.ring_force[i]) * fr
+            force = force - st["sun_force"][i, :].T * fs - st["ring_force"][i, :].T * fr
             sun_f.append(fs)
             ring_f.append(b.ring_force_sign * fr)
         qddot = ca.mtimes(st["inverse_mass"], force)

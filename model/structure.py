@@ -211,6 +211,7 @@ def with_structural_values(params, values: dict):
 def structure_layout(model) -> tuple[tuple[str, tuple[int, ...]], ...]:
     """The pieces of ``s`` in order, with their shapes."""
     n = model.balance.size
+    planets = model.balance.sun_deflection.shape[0]
     layout = [
         ("inverse_mass", (n, n)),
         ("stiffness", (n, n)),
@@ -218,6 +219,12 @@ def structure_layout(model) -> tuple[tuple[str, tuple[int, ...]], ...]:
         ("load_per_torque", (n,)),
         ("sun_planet_damping", ()),
         ("ring_planet_damping", ()),
+        # each mesh's deflection and force vectors: where the planets sit
+        # (:mod:`.planet_positions`), fixed by every other structural value
+        ("sun_deflection", (planets, n)),
+        ("ring_deflection", (planets, n)),
+        ("sun_force", (planets, n)),
+        ("ring_force", (planets, n)),
     ]
     if model.balance.gyroscopic is not None:
         layout += [
@@ -237,6 +244,10 @@ def _numeric_pieces(model) -> dict:
         "load_per_torque": model.load_per_torque,
         "sun_planet_damping": b.sun_planet_damping,
         "ring_planet_damping": b.ring_planet_damping,
+        "sun_deflection": b.sun_deflection,
+        "ring_deflection": b.ring_deflection,
+        "sun_force": b.sun_force,
+        "ring_force": b.ring_force,
     }
     if b.gyroscopic is not None:
         pieces["gyroscopic"] = b.gyroscopic
