@@ -42,7 +42,21 @@ from planetias.model.structure import (
 )
 
 from .baseline_inputs import MAX_RATIO, PARAMETER_CANDIDATES, BaselineRecord, BaselineSettings
-from .baseline_result import BaselineResult, RecordFit, TunedValue, UntoldValue
+from .baseline_outcome import baseline_result
+from .baseline_positions import (
+    POSITION_BOUND,
+    describe_std,
+    form_at,
+    held_unless_required,
+    is_position_error,
+    position_candidates,
+    position_direction,
+    position_error,
+    position_planet,
+    position_scale,
+    with_position_errors,
+)
+from .baseline_result import BaselineResult
 from .baseline_selection import classify
 from .fit import solve
 from .prediction import PeriodicPrediction
@@ -110,10 +124,15 @@ class BaselineFitter:
             else [
                 *PARAMETER_CANDIDATES,
                 *(v.name for v in STRUCTURAL_VALUES),
+                *position_candidates(self.parameters.gearset.planets),
             ]
         )
         kept, absent = [], {}
         for name in names:
+            if is_position_error(name):
+                position_planet(name, self.parameters.gearset.planets)  # ValueError: not here
+                kept.append(name)
+                continue
             if name in PARAMETER_CANDIDATES:
                 value = float(self.model.nominal_parameters[PARAMETER_INDEX[name]])
                 if value > 0:
@@ -141,13 +160,20 @@ class BaselineFitter:
         """A candidate's value in the scenario [SI]."""
         if name in PARAMETER_CANDIDATES:
             return float(self.model.nominal_parameters[PARAMETER_INDEX[name]])
+        if is_position_error(name):
+            return position_error(self.parameters, name)
         return structural_value(name).get(self.parameters)
 
     def parameters_at(self, values: dict):
         """The scenario's parameters with the structural ``values`` [SI] (and the mesh
         damping and stiffness factor, where given) in place."""
-        structural = {k: v for k, v in values.items() if k not in PARAMETER_CANDIDATES}
+        positions = {k: v for k, v in values.items() if is_position_error(k)}
+        structural = {
+            k: v for k, v in values.items() if k not in PARAMETER_CANDIDATES and k not in positions
+        }
         params = with_structural_values(self.parameters, structural)
+        if positions:
+            params = with_position_errors(params, positions)
         if "mesh_damping_ratio" in values:
             damping = dataclasses.replace(params.damping, mesh=float(values["mesh_damping_ratio"]))
             params = dataclasses.replace(params, damping=damping)
@@ -159,11 +185,15 @@ class BaselineFitter:
         return params
 
     def _prediction_at(self, params) -> PeriodicPrediction:
-        key = tuple(v.get(params) for v in STRUCTURAL_VALUES)
+        positions = params.gearset.planet_position_errors
+        key = (*(v.get(params) for v in STRUCTURAL_VALUES), positions)
         if key not in self._predictions:
             if len(self._predictions) > 8:
                 self._predictions.clear()
-            form = self.form.at_structure(structure_at(self.model, params))
+            if positions == self.parameters.gearset.planet_position_errors:
+                form = self.form.at_structure(structure_at(self.model, params))
+            else:  # the planets moved: the excitation's phases too (no mesh model rebuilt)
+                form = form_at(self.form, params)
             self._predictions[key] = PeriodicPrediction(
                 self.model, self.ppr, self.substeps, form=form
             )
@@ -231,8 +261,12 @@ class BaselineFitter:
     # -- residuals and Jacobian ----------------------------------------------------------
     def _unpack(self, tuned, theta, records) -> dict:
         values = {}
+        scale = position_scale(self.settings.prior_std)
         for name, u in zip(tuned, theta[: len(tuned)], strict=True):
-            values[name] = self.scenario_value(name) * math.exp(u)
+            if is_position_error(name):  # additive (:mod:`.baseline_positions`)
+                values[name] = self.scenario_value(name) + u * scale
+            else:
+                values[name] = self.scenario_value(name) * math.exp(u)
         rest = theta[len(tuned) :]
         for r, record in enumerate(records):
             record.speed = record.reference_speed * (1.0 + 1e-3 * rest[2 * r])
@@ -265,20 +299,26 @@ class BaselineFitter:
         structural = {
             n: structure_derivative(self.model, params, n)
             for n in shared
-            if n not in PARAMETER_CANDIDATES
+            if n not in PARAMETER_CANDIDATES and not is_position_error(n)
         }
+        scale = position_scale(self.settings.prior_std)
         for r, record in enumerate(records):
             p = self._p(record, values)
             directions = []
             for name in shared:
                 if name in PARAMETER_CANDIDATES:
                     directions.append(name)
+                elif is_position_error(name):
+                    directions.append(position_direction(form, p, name, params))
                 else:
                     directions.append(form.structure_direction(name, p, structural[name]))
             directions += ["input_speed", ANGLE]
             _, d = prediction.jacobian(p, record.offset, directions)
             rows = slice(r * lines, (r + 1) * lines)
             for j, name in enumerate(shared):
+                if is_position_error(name):  # per unit of its coordinate
+                    jac[rows, j] = d[:, j] * scale
+                    continue
                 value = values.get(name, self.scenario_value(name))
                 jac[rows, j] = d[:, j] * value  # per unit of the log-ratio
             jac[rows, n_shared + 2 * r] = d[:, n_shared] * 1e-3 * record.reference_speed
@@ -306,7 +346,10 @@ class BaselineFitter:
         jac = self.jacobian(tuned, theta, records, extra=others)
         names = (*tuned, *others)
         s = self.settings
-        return classify(jac, names, len(names), s.prior_std, s.identified_std)
+        shown = {
+            n: (lambda std: describe_std(std, s.prior_std)) for n in names if is_position_error(n)
+        }
+        return classify(jac, names, len(names), s.prior_std, s.identified_std, shown)
 
     def _fit(self, records, progress) -> BaselineResult:
         began = time.perf_counter()
@@ -337,15 +380,22 @@ class BaselineFitter:
                 [outcome.theta[: len(free)], np.zeros(len(newly)), outcome.theta[len(free) :]]
             )
             free = (*free, *newly)
-        return self._result(
-            free, outcome, prepared, verdict, iterations, time.perf_counter() - began
+        fitted = outcome
+        free, outcome, verdict = held_unless_required(
+            self, free, outcome, prepared, verdict, progress
+        )
+        if outcome is not fitted:  # refitted without the planets' positions
+            iterations += outcome.iterations
+        return baseline_result(
+            self, free, outcome, prepared, verdict, iterations, time.perf_counter() - began
         )
 
     def _solve(self, tuned, theta0, records, progress, stage):
         n = len(tuned)
-        bound = math.log(MAX_RATIO)
+        position_bound = POSITION_BOUND / position_scale(self.settings.prior_std)
+        bounds = [position_bound if is_position_error(t) else math.log(MAX_RATIO) for t in tuned]
         rest = np.tile([-500.0, -0.5 * self._cycle_lines()], len(records))
-        lower = np.concatenate([np.full(n, -bound), rest])
+        lower = np.concatenate([-np.asarray(bounds, dtype=float), rest])
         upper = -lower
         outer = self
 
@@ -372,103 +422,14 @@ class BaselineFitter:
             def callback(iteration, cost):
                 progress(stage, iteration, cost)
 
-        return solve(_Residuals(), theta0, self.settings.solver, callback, x_scale="jac")
+        # converged on the chi-square a model at the noise ends near, not on the start's:
+        # from the scenario's values the start is 200 times it (the realistic gearbox P's,
+        # benchmarks/baseline.py), and the start's rule crept 60 iterations at 0.02 a step
+        expected = self.lines * len(records) + n
+        return solve(
+            _Residuals(), theta0, self.settings.solver, callback, x_scale="jac", expected=expected
+        )
 
     def _cycle_lines(self) -> float:
         """Encoder lines in one mesh cycle [-]."""
         return self.ppr / self.parameters.gearset.ring_teeth
-
-    def _result(self, fitted, outcome, records, verdict, iterations, seconds) -> BaselineResult:
-        theta = outcome.theta
-        values = self._unpack(fitted, theta, records)
-        n_data = self.lines * len(records)
-        residuals = outcome.residuals[:n_data]
-        dof = max(
-            n_data
-            - (theta.size - len(fitted))
-            - sum(verdict["classes"][n] == "tuned" for n in fitted),
-            1,
-        )
-        chi2 = float(residuals @ residuals)
-        birge = math.sqrt(max(1.0, chi2 / dof))  # an inadequate fit widens every interval
-        names = list(fitted)
-        std = np.array([verdict["std"][n] for n in names]) * birge
-        tuned_values = []
-        for i, name in enumerate(names):
-            estimate = values[name]
-            spread = 1.96 * std[i]
-            tuned_values.append(
-                TunedValue(
-                    name=name,
-                    unit=_unit(name),
-                    scenario=self.scenario_value(name),
-                    estimate=estimate,
-                    relative_std=float(std[i]),
-                    interval95=(estimate * math.exp(-spread), estimate * math.exp(spread)),
-                    # fitted because an earlier fit informed it: reported with its reason
-                    kind="tuned" if verdict["classes"][name] == "tuned" else "combined",
-                    note=verdict["reasons"].get(name, ""),
-                )
-            )
-        untold = [
-            UntoldValue(
-                name,
-                _unit(name),
-                self.scenario_value(name),
-                verdict["reasons"][name],
-                verdict["std"][name],
-            )
-            for name in self.candidates
-            if name not in fitted
-        ]
-        untold += [
-            UntoldValue(name, _unit(name), _safe_value(self, name), reason, math.inf)
-            for name, reason in self.absent.items()
-        ]
-        fits = []
-        lines = self.lines
-        for r, record in enumerate(records):
-            part = residuals[r * lines : (r + 1) * lines]
-            fits.append(
-                RecordFit(
-                    source=record.source,
-                    load_torque=record.load,
-                    input_speed=float(record.speed),
-                    encoder_offset=float(record.offset),
-                    noise_rms=float(record.noise),
-                    residual_over_noise=float(math.sqrt(float(part @ part) / part.size)),
-                )
-            )
-        correlation = np.eye(len(names))
-        if names:  # the classification's posterior, every candidate free
-            index = {n: i for i, n in enumerate(verdict["std"])}
-            full = verdict["correlation"]
-            pick = [index[n] for n in names]
-            correlation = full[np.ix_(pick, pick)]
-        return BaselineResult(
-            tuned=tuple(tuned_values),
-            untold=tuple(untold),
-            correlation=correlation,
-            records=tuple(fits),
-            information=verdict["information"],
-            chi_square=chi2,
-            degrees_of_freedom=dof,
-            converged=outcome.converged,
-            message=outcome.message,
-            iterations=iterations,
-            seconds=seconds,
-            parameters=self.parameters_at(values),
-            floor=self.floor,
-            prior_std=self.settings.prior_std,
-        )
-
-
-def _unit(name: str) -> str:
-    return "-" if name in PARAMETER_CANDIDATES else structural_value(name).unit
-
-
-def _safe_value(baseline: BaselineFitter, name: str) -> float:
-    try:
-        return baseline.scenario_value(name)
-    except ValueError:
-        return math.nan

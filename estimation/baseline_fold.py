@@ -21,6 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetias.model.dynamics import PARAMETER_INDEX, PARAMETER_NAMES
+from planetias.model.planet_positions import (
+    is_position_error,
+    position_direction,
+    position_error_names,
+)
 from planetias.model.structure import STRUCTURAL_VALUES, structural_value, structure_derivative
 
 from .prediction import model_direction
@@ -38,22 +43,29 @@ class TunedUncertainty:
     ----------
     names : tuple of str
     covariance : ndarray (k, k)
-        Of ``log(value / estimate)`` [-].
+        Of ``log(value / estimate)`` [-]; a planet's position error's entries of the error
+        itself [rad] (:mod:`.baseline_positions`).
     source : str
         The report it came from.
     recordings : tuple of str
         The recordings the baseline was tuned from.
+    position_branches : tuple of tuple of float
+        Every planet's position error [rad] in each other order the baseline's recordings
+        fit as well as the tuned one (:func:`.baseline_positions.position_branches`): a
+        recording it leaves unexplained is identified again in them
+        (:mod:`.position_labels`).
     """
 
     names: tuple
     covariance: np.ndarray
     source: str = ""
     recordings: tuple = ()
+    position_branches: tuple = ()
 
     def __post_init__(self) -> None:
         names = tuple(str(n) for n in self.names)
         for name in names:
-            if name not in _PARAMETERS:
+            if name not in _PARAMETERS and not is_position_error(name):
                 structural_value(name)  # ValueError listing the names
         cov = np.asarray(self.covariance, dtype=float)
         if cov.shape != (len(names), len(names)):
@@ -69,6 +81,14 @@ class TunedUncertainty:
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "covariance", cov)
         object.__setattr__(self, "recordings", tuple(str(r) for r in self.recordings))
+        branches = tuple(tuple(float(e) for e in b) for b in self.position_branches)
+        for branch in branches:
+            if not all(math.isfinite(e) and abs(e) < 0.5 for e in branch):
+                raise ValueError(
+                    f"{self.source}: position branch {list(branch)!r} rad must be finite and "
+                    "below 0.5"
+                )
+        object.__setattr__(self, "position_branches", branches)
 
     def as_dict(self) -> dict:
         """Plain JSON data: where it came from and what it tuned."""
@@ -83,7 +103,8 @@ class TunedUncertainty:
 
 
 def _log_directions(identifier, p, names, prediction) -> list:
-    """The model's directions per unit of each value's log-ratio, at ``p``."""
+    """The model's directions per unit of each value's log-ratio (a position error's: per
+    radian), at ``p``."""
     model = identifier.model
     form = prediction.form
     params = model.params
@@ -91,6 +112,8 @@ def _log_directions(identifier, p, names, prediction) -> list:
     for name in names:
         if name in _PARAMETERS:
             out.append((name, float(p[PARAMETER_INDEX[name]])))
+        elif is_position_error(name):
+            out.append((position_direction(form, p, name, params), 1.0))
         else:
             value = structural_value(name).get(params)
             ds = structure_derivative(model, params, name) * value
@@ -150,10 +173,12 @@ def fold_tuned(identifier, fit, tuned: TunedUncertainty, average, noise, floor, 
 def explaining_values(identifier, fit, average, noise, floor, limit: int = 3) -> list[dict]:
     """The structural values that would, freed, lower ``fit``'s chi-square most.
 
-    Each candidate's weighted derivative (per unit of its log-ratio) is projected on what the
-    fit's own unknowns cannot do; freeing it alone would lower the chi-square by
-    ``(g.r)^2 / (g.g)`` to first order. Returns up to ``limit`` entries (name, the gain, the
-    change of the value that gives it [-]), largest gain first.
+    Each candidate's weighted derivative (per unit of its log-ratio; a planet's position
+    error's per radian) is projected on what the fit's own unknowns cannot do; freeing it
+    alone would lower the chi-square by ``(g.r)^2 / (g.g)`` to first order. Returns up to
+    ``limit`` entries (``name``, ``chi_square_gain``, and the change that gives it:
+    ``log_change`` [-] of a scaled value, ``change_rad`` of a position error, the other
+    None), largest gain first.
     """
     model = identifier.model
     names = [
@@ -161,6 +186,7 @@ def explaining_values(identifier, fit, average, noise, floor, limit: int = 3) ->
         for n in (*_PARAMETERS, *(v.name for v in STRUCTURAL_VALUES))
         if n not in fit.unknowns and _tunable(model, n)
     ]
+    names += list(position_error_names(model.params.gearset.planets))
     if not names:
         return []
     j_fit, j_tuned, weights, p, offset = _weighted_jacobians(
@@ -176,7 +202,15 @@ def explaining_values(identifier, fit, average, noise, floor, limit: int = 3) ->
         if norm <= 0:
             continue
         score = float(g[:, k] @ r)
-        rows.append({"name": name, "chi_square_gain": score**2 / norm, "log_change": -score / norm})
+        additive = is_position_error(name)
+        rows.append(
+            {
+                "name": name,
+                "chi_square_gain": score**2 / norm,
+                "log_change": None if additive else -score / norm,
+                "change_rad": -score / norm if additive else None,
+            }
+        )
     rows.sort(key=lambda row: -row["chi_square_gain"])
     return rows[:limit]
 

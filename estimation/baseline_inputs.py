@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from planetias.model.planet_positions import is_position_error
 from planetias.model.structure import structural_value
 
 from .baseline_selection import PRIOR_STD
@@ -68,8 +69,10 @@ class BaselineSettings:
     Attributes
     ----------
     candidates : tuple of str or None
-        Values it may tune (names of :data:`~planetias.model.structure.STRUCTURAL_VALUES`
-        and :data:`PARAMETER_CANDIDATES`); None: every one that enters the model.
+        Values it may tune (names of :data:`~planetias.model.structure.STRUCTURAL_VALUES`,
+        :data:`PARAMETER_CANDIDATES` and the planets' position errors,
+        ``planet_i_position_error`` for ``i = 1..N-1``); None: every one that enters the
+        model.
     identified_std : float
         Largest relative standard deviation of a tuned value, every other value free [-].
     prior_std : float
@@ -95,7 +98,7 @@ class BaselineSettings:
                 raise TypeError(f"candidates={self.candidates!r} must be a sequence of names")
             names = tuple(self.candidates)
             for name in names:
-                if name not in PARAMETER_CANDIDATES:
+                if name not in PARAMETER_CANDIDATES and not is_position_error(name):
                     structural_value(name)  # ValueError listing the names
             object.__setattr__(self, "candidates", names)
         for name in ("identified_std", "prior_std"):

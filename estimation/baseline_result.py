@@ -22,12 +22,17 @@ class TunedValue:
     estimate : float
         The tuned value [unit].
     relative_std : float
-        Standard deviation of its logarithm: about its relative standard deviation [-].
+        Standard deviation of its logarithm: about its relative standard deviation [-]; of
+        an ``additive`` value, its standard deviation [unit].
     interval95 : (float, float)
-        95 % interval [unit] (log-normal: ``estimate exp(+-1.96 relative_std)``).
+        95 % interval [unit] (log-normal: ``estimate exp(+-1.96 relative_std)``; additive:
+        ``estimate +- 1.96 relative_std``).
     kind : {'tuned', 'combined'}
         Told on its own, or only in combination with others (``note`` says which).
     note : str
+    additive : bool
+        Carried as the value itself, not its log-ratio: a planet's position error, which may
+        be zero (:mod:`.baseline_positions`).
     """
 
     name: str
@@ -38,10 +43,14 @@ class TunedValue:
     interval95: tuple
     kind: str = "tuned"
     note: str = ""
+    additive: bool = False
 
     @property
     def change(self) -> float:
-        """Estimate over the scenario's value, minus one [-]."""
+        """Estimate over the scenario's value, minus one [-]; of an additive value, the
+        estimate less the scenario's [unit]."""
+        if self.additive:
+            return self.estimate - self.scenario
         return self.estimate / self.scenario - 1.0
 
     def to_dict(self) -> dict:
@@ -56,6 +65,7 @@ class TunedValue:
             "change": self.change,
             "kind": self.kind,
             "note": self.note,
+            "additive": self.additive,
         }
 
 
@@ -70,7 +80,8 @@ class UntoldValue:
         The scenario's value, kept [unit].
     reason : str
     relative_std : float
-        What the recordings would tell it to, fitted with the tuned ones [-] (inf: nothing).
+        What the recordings would tell it to, fitted with the tuned ones [-] (inf: nothing);
+        a planet's position error's in radians.
     """
 
     name: str
@@ -150,6 +161,10 @@ class BaselineResult:
         The model's numerical floor the residuals were weighted with [rad/s rms].
     prior_std : float
         The prior's standard deviation of every log-ratio [-].
+    position_branches : tuple of dict
+        The other orders of the fitted planets' position errors that fit the recordings as
+        well (within 3.84 of chi-square): ``errors_deg`` (every planet's) and
+        ``delta_chi_square``, best first (:func:`.baseline_positions.position_branches`).
     """
 
     tuned: tuple
@@ -166,6 +181,7 @@ class BaselineResult:
     parameters: object
     floor: float
     prior_std: float = math.log(2.0)
+    position_branches: tuple = ()
 
     @property
     def residual_over_noise(self) -> float:
@@ -180,9 +196,22 @@ class BaselineResult:
         raise KeyError(f"{name!r} was not tuned (tuned: {', '.join(v.name for v in self.tuned)})")
 
     def covariance(self) -> np.ndarray:
-        """Covariance of the tuned values' log-ratios (k, k)."""
+        """Covariance of the tuned values' log-ratios (k, k); an additive value's entries
+        are of the value itself [rad]."""
         std = np.array([v.relative_std for v in self.tuned])
         return self.correlation * np.outer(std, std)
+
+    def uncertainty(self, source: str = "", recordings: tuple = ()):
+        """The :class:`.baseline_fold.TunedUncertainty` an identification against this
+        baseline folds in (its tuned values, their covariance, the position branches)."""
+        from .baseline_fold import TunedUncertainty
+
+        branches = tuple(
+            tuple(math.radians(e) for e in b["errors_deg"]) for b in self.position_branches
+        )
+        return TunedUncertainty(
+            [v.name for v in self.tuned], self.covariance(), source, recordings, branches
+        )
 
     def to_dict(self) -> dict:
         """The whole report, JSON-ready."""
@@ -205,4 +234,5 @@ class BaselineResult:
             "seconds": self.seconds,
             "model_floor_rad_per_s": self.floor,
             "prior_std": self.prior_std,
+            "position_branches": [dict(b) for b in self.position_branches],
         }

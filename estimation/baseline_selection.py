@@ -37,7 +37,9 @@ is held at the scenario's value (the recordings add less than a quarter of the p
 information) [-]."""
 
 
-def classify(jacobian, names, shared: int, prior_std: float, identified_std: float) -> dict:
+def classify(
+    jacobian, names, shared: int, prior_std: float, identified_std: float, shown=None
+) -> dict:
     """Tuned, combined and held candidates from a weighted Jacobian.
 
     Parameters
@@ -48,7 +50,11 @@ def classify(jacobian, names, shared: int, prior_std: float, identified_std: flo
     names : sequence of str
         The first ``shared`` columns' candidates.
     prior_std, identified_std : float
-        [-], of the log-ratios.
+        [-], of the log-ratios (or of the coordinates scaled like them,
+        :mod:`.baseline_positions`).
+    shown : dict of str -> callable, optional
+        ``shown[name](std) -> str``: how a candidate's coordinate standard deviation reads in
+        the reasons (default: as a relative one, in per cent).
 
     Returns
     -------
@@ -74,11 +80,16 @@ def classify(jacobian, names, shared: int, prior_std: float, identified_std: flo
     condition = math.inf
     if singular.size and singular.min() > 0:
         condition = float((singular.max() / singular.min()) ** 2)
-    posterior = np.linalg.inv(information + np.eye(shared) / prior_std**2) if shared else None
+    posterior = None
+    if shared:  # symmetric to rounding: the information matrix's condition reaches 1e34
+        posterior = np.linalg.inv(information + np.eye(shared) / prior_std**2)
+        posterior = 0.5 * (posterior + posterior.T)
     std = np.sqrt(np.diag(posterior)) if shared else np.array([])
     corr = posterior / np.outer(std, std) if shared else None
     classes, reasons, partner = {}, {}, {}
+    shown = dict(shown or {})
     for j, name in enumerate(names):
+        say = shown.get(name, _percent)
         if shared > 1:
             others = np.abs(corr[j]).copy()
             others[j] = -1.0
@@ -94,15 +105,15 @@ def classify(jacobian, names, shared: int, prior_std: float, identified_std: flo
             other, r = partner.get(name, ("", 0.0))
             reasons[name] = (
                 f"told only in combination (most with {other}, correlation {r:+.3f}): "
-                f"{_percent(std[j])} with every other value free, {_percent(alone)} were "
-                f"the others known (needs {_percent(identified_std)}); fitted along the "
+                f"{say(std[j])} with every other value free, {say(alone)} were "
+                f"the others known (needs {say(identified_std)}); fitted along the "
                 "combination, as little as the prior allows"
             )
         else:
             classes[name] = "held"
             reasons[name] = (
-                f"the recordings add almost nothing: {_percent(std[j])} against the prior's "
-                f"{_percent(prior_std)} ({_percent(alone)} were the others known); held at "
+                f"the recordings add almost nothing: {say(std[j])} against the prior's "
+                f"{say(prior_std)} ({say(alone)} were the others known); held at "
                 "the scenario's value"
             )
     return {

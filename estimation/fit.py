@@ -196,12 +196,19 @@ def _ftol(chi_square_tolerance: float, cost: float) -> float:
     return float(np.clip(max(absolute, RELATIVE_TOLERANCE), 1e-15, 0.1))
 
 
-def solve(res, theta0, settings=None, callback=None, x_scale=1.0, method="trf") -> FitOutcome:
+def solve(
+    res, theta0, settings=None, callback=None, x_scale=1.0, method="trf", expected=None
+) -> FitOutcome:
     """Fit ``res`` (``residuals``, ``jacobian``, ``problem.bounds``) from ``theta0``.
 
     ``callback(iteration, cost)`` after every Jacobian evaluation; ``x_scale`` as scipy's
     (the unknowns are O(1) already: 1). A start outside the bounds is moved into them; a
-    non-finite start raises ValueError.
+    non-finite start raises ValueError. ``expected``: the chi-square the fit is expected to
+    end near (the residuals' count, for a model that explains them to their noise); scipy's
+    relative ``ftol`` is then set from it where the start's is larger, so that the
+    :attr:`SolverSettings.chi_square_tolerance` holds at the end and not only at the start
+    (from a start 200 times the noise's chi-square, the start's rule asks a gain 200 times
+    smaller).
     """
     s = settings or SolverSettings()
     began = time.perf_counter()
@@ -239,7 +246,7 @@ def solve(res, theta0, settings=None, callback=None, x_scale=1.0, method="trf") 
         jac=jacobian,
         bounds=(lower, upper) if method != "lm" else (-np.inf, np.inf),
         method=method,
-        ftol=_ftol(s.chi_square_tolerance, 0.5 * float(r0 @ r0)),
+        ftol=_ftol(s.chi_square_tolerance, 0.5 * min(float(r0 @ r0), expected or math.inf)),
         xtol=s.xtol,
         gtol=s.gtol,
         max_nfev=s.max_iterations,

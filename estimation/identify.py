@@ -39,6 +39,7 @@ from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mec
 from .floor_selection import at_its_floor, kept_at_the_floor, simplest_at_its_floor
 from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
+from .position_labels import identify_over_labellings
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
 from .recording_quality import RecordingError, assess_recording
@@ -67,6 +68,7 @@ OTHER_GEAR_VERDICTS = {
 """The verdict each ring or planet candidate stands for."""
 
 RESULT_NOTES = (
+    "position_labels",
     "ring_candidates",
     "planet_candidates",
     "fault_planet",
@@ -187,7 +189,8 @@ class Identifier:
         from threadpoolctl import threadpool_limits
 
         with threadpool_limits(limits=1, user_api="blas"):
-            return self._identify(data, progress)
+            result = self._identify(data, progress)
+            return identify_over_labellings(self, data, result, progress)
 
     def _identify(self, data: MeasuredIAS, progress=None) -> IdentificationResult:
         """Identify the condition behind a recording.
@@ -460,8 +463,8 @@ class Identifier:
             return fit_quality, ()
         excess = fit_quality.chi_square - fit_quality.dof
         told = [
-            f"{r['name']} (a change of {100 * math.expm1(r['log_change']):+.3g} % lowers "
-            f"chi-square by {r['chi_square_gain']:.4g})"
+            f"{r['name']} (a change of {_change(r)} lowers chi-square by "
+            f"{r['chi_square_gain']:.4g})"
             for r in rows
             if r["chi_square_gain"] > 0.1 * max(excess, 1.0)
         ]
@@ -492,3 +495,10 @@ class Identifier:
 def identify(parameters, simulation, data: MeasuredIAS, settings=None, progress=None):
     """Identify the condition behind a recording (see :class:`Identifier`)."""
     return Identifier(parameters, simulation, data.ppr, settings).identify(data, progress)
+
+
+def _change(row: dict) -> str:
+    """An explaining value's change as a reader takes it: per cent, or degrees of position."""
+    if row.get("change_rad") is not None:
+        return f"{math.degrees(row['change_rad']):+.3g} deg"
+    return f"{100 * math.expm1(row['log_change']):+.3g} %"

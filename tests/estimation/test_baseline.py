@@ -15,6 +15,7 @@ import pytest
 
 from planetias.estimation import BaselineFitter, BaselineRecord, BaselineSettings
 from planetias.estimation.baseline_selection import classify
+from planetias.model.planet_positions import is_position_error, position_error
 from planetias.model.structure import structural_value
 from planetias.scenarios.loader import load_scenario
 
@@ -33,6 +34,8 @@ def true_value(parameters, name):
         return parameters.damping.mesh
     if name == "mesh_stiffness_factor":
         return parameters.stiffness.factor
+    if is_position_error(name):
+        return position_error(parameters, name)
     return structural_value(name).get(parameters)
 
 
@@ -80,7 +83,10 @@ def test_the_baseline_finds_the_gearbox_it_was_recorded_on(tuned):
     assert {"mesh_damping_ratio", "torsional_damping_ratio", "planet_pin_stiffness",
             "sun_inertia", "carrier_inertia"} <= names  # fmt: skip
     for v in result.tuned:
-        error = math.log(v.estimate / true_value(truth, v.name))
+        if v.additive:  # a planet's position error: its deviation is in radians
+            error = v.estimate - true_value(truth, v.name)
+        else:
+            error = math.log(v.estimate / true_value(truth, v.name))
         # a value reported told is told: never further from the truth than 4 of its
         # standard deviations (the pin and the carrier shaft, in series, are exchangeable
         # to -0.99: a selection that held one fixed would report the other told and wrong)
@@ -91,6 +97,10 @@ def test_the_baseline_finds_the_gearbox_it_was_recorded_on(tuned):
     # the bearings are not in the paper's torsional balance: said so, not tuned
     absent = {u.name: u.reason for u in result.untold}
     assert "does not enter this model" in absent["sun_bearing_stiffness"]
+    # no planet is off its position: the pair of small opposite errors the fit finds at the
+    # mirror of their two orders is not required (a likelihood-ratio refit), so held at zero
+    for name in ("planet_1_position_error", "planet_2_position_error"):
+        assert "not required" in absent[name], absent.get(name)
     assert result.information["rank"] < result.information["candidates"]  # mass x pin damping
 
 
@@ -117,6 +127,9 @@ def test_later_recordings_against_the_tuned_scenario(tuned, recorded):
     bare = Identifier(result.parameters, scenario.simulation, 2500).identify(fault)
     assert loss.std > bare.estimates["tooth_stiffness_loss"].std
     assert against.identify(healthy).verdict == "healthy"
+    # an eccentricity, whose carrier signature moves with the planets' positions
+    eccentric, _, _ = recorded("paper/sun_eccentricity", GEARBOX, seed=8)
+    assert against.identify(eccentric).verdict == "eccentricity"
     # without the baseline: not a wrong condition, and the advice names the culprits
     untuned = plain.identify(fault)
     assert untuned.verdict in ("inconclusive", "localized fault")
