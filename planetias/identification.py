@@ -284,7 +284,11 @@ def tuned_uncertainty(scenario):
 
     report = read_baseline_report(scenario.baseline_file)
     return TunedUncertainty(
-        report["names"], report["covariance"], report["source"], report["recordings"]
+        report["names"],
+        report["covariance"],
+        report["source"],
+        report["recordings"],
+        report["position_branches"],
     )
 
 

@@ -46,6 +46,10 @@ SCENARIO_KEYS = {
 }
 """The scenario key of every value a baseline may tune (all in SI units already)."""
 
+POSITION_KEY = "gearset.planet_position_error_deg"
+"""The key the planets' position errors are written to (a list, one entry a planet, in
+degrees): every planet's, the tuned ones' estimates and the others' as they were."""
+
 _LINE = re.compile(r"^(?P<indent> *)(?P<key>[A-Za-z0-9_]+):(?P<rest>.*)$")
 
 
@@ -194,7 +198,28 @@ def tuned_scenario_text(scenario, result, recordings, report_name: str) -> str:
     for (name, key), value in zip(INERTIA_KEYS.items(), params.gearset.inertias, strict=True):
         if name not in tuned_names:
             text.set(key, _number(value), "kept (the scenario's value, made explicit)")
+    positions = [v for v in result.tuned if v.additive]
+    if positions:
+        errors = params.gearset.planet_position_errors or (0.0,) * params.gearset.planets
+        said = "; ".join(
+            f"{v.name} {_number(math.degrees(v.estimate))} +- "
+            f"{math.degrees(v.relative_std):.2g} deg"
+            + ("" if v.kind == "tuned" else " (in combination)")
+            for v in positions
+        )
+        before = scenario.parameters.gearset
+        was = [
+            _number(math.degrees(e))
+            for e in (before.planet_position_errors or (0.0,) * before.planets)
+        ]
+        text.set(
+            POSITION_KEY,
+            "[" + ", ".join(_number(math.degrees(e)) for e in errors) + "]",
+            f"tuned by planetias baseline: {said} (scenario [{', '.join(was)}]) from {shown}",
+        )
     for v in result.tuned:
+        if v.additive:
+            continue
         key = SCENARIO_KEYS[v.name]
         if v.name == "planet_pin_stiffness" and scenario.parameters.shafts.planet_pin_stiffnesses:
             key = "model.planet_pin_stiffnesses_N_per_m"
@@ -225,6 +250,7 @@ def tuned_scenario_text(scenario, result, recordings, report_name: str) -> str:
 
 def _check(text: str, result, scenario) -> None:
     """Load ``text`` back; every tuned value must come out as the baseline found it."""
+    from planetias.model.planet_positions import position_error
     from planetias.model.structure import structural_value
 
     from .loader import scenario_from_dict
@@ -237,9 +263,11 @@ def _check(text: str, result, scenario) -> None:
             got = params.damping.mesh
         elif v.name == "mesh_stiffness_factor":
             got = params.stiffness.factor
+        elif v.additive:
+            got = position_error(params, v.name)
         else:
             got = structural_value(v.name).get(params)
-        if not math.isclose(got, v.estimate, rel_tol=1e-8):
+        if not math.isclose(got, v.estimate, rel_tol=1e-8, abs_tol=1e-12 if v.additive else 0.0):
             raise RuntimeError(
                 f"the tuned scenario would give {v.name}={got!r}, not {v.estimate!r}: not written"
             )

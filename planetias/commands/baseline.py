@@ -133,6 +133,13 @@ def _say(result, files) -> None:
     r = result.result
     for v in r.tuned:
         how = "" if v.kind == "tuned" else "  (in combination)"
+        if v.additive:  # a planet's position error: shown in degrees
+            print(
+                f"{v.name:28s} {math.degrees(v.estimate):11.4g} {'deg':8s} +- "
+                f"{math.degrees(v.relative_std):.2g} deg  "
+                f"(scenario {math.degrees(v.scenario):.4g}){how}"
+            )
+            continue
         print(
             f"{v.name:28s} {v.estimate:11.4g} {v.unit:8s} +- {100 * v.relative_std:5.2g} %  "
             f"(scenario {v.scenario:.4g}){how}"

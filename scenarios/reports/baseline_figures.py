@@ -14,15 +14,21 @@ __all__ = ["baseline_figure"]
 def baseline_figure(result, ax: Any = None):
     """Two panels: each fitted value's ratio to the scenario's with its 95 % interval (filled
     markers tuned on their own, open ones only in combination), and each recording's residual
-    over its noise (1: explained to the noise).
+    over its noise (1: explained to the noise); a third where planets' position errors were
+    fitted: each in degrees against the scenario's.
 
     Parameters
     ----------
     result : BaselineResult
-    ax : None, Figure or two axes
+    ax : None, Figure or two axes (three where position errors were fitted)
     """
-    figure, (values_ax, records_ax) = panels(ax, 2, 10.0, 4.2)
-    tuned = list(result.tuned)
+    positions = [v for v in result.tuned if v.additive]
+    if positions:
+        figure, (values_ax, records_ax, positions_ax) = panels(ax, 3, 10.0, 6.3)
+        _positions(positions_ax, positions)
+    else:
+        figure, (values_ax, records_ax) = panels(ax, 2, 10.0, 4.2)
+    tuned = [v for v in result.tuned if not v.additive]
     ys = range(len(tuned))
     for y, v in zip(ys, tuned, strict=True):
         low, high = (b / v.scenario for b in v.interval95)
@@ -60,3 +66,21 @@ def baseline_figure(result, ax: Any = None):
         fontsize=9,
     )
     return figure
+
+
+def _positions(ax, positions) -> None:
+    """The planets' position errors [deg] with their 95 % intervals, the scenario's as a tick."""
+    for y, v in enumerate(positions):
+        low, high = (math.degrees(b) for b in v.interval95)
+        filled = v.kind == "tuned"
+        ax.plot([low, high], [y, y], color="C2" if filled else "0.5", lw=2)
+        ax.plot(
+            [math.degrees(v.estimate)],
+            [y],
+            "o",
+            color="C2" if filled else "0.5",
+            markerfacecolor="C2" if filled else "white",
+        )
+        ax.plot([math.degrees(v.scenario)], [y], "|", color="0.2", ms=12)
+    ax.set_yticks(range(len(positions)), [v.name for v in positions], fontsize=8)
+    ax.set_xlabel("planet position error [deg] (95 %; bar: the scenario's)")

@@ -3,8 +3,10 @@ back by ``identify`` for the tuned values' uncertainty.
 
 JSON, versioned: ``format`` ("planetias baseline report"), ``version`` 1, ``tuned`` (the
 values with their estimates and relative standard deviations), ``covariance_of_log_ratios``
-(in ``tuned``'s order) and ``recordings``. Every check on reading raises a one-line
-``ValueError`` naming the file and the field.
+(in ``tuned``'s order; a planet's position error's entries of the error itself, in rad),
+``recordings`` and, optionally, ``position_branches`` (the other orders of the planets'
+position errors the recordings fit as well, each with its ``errors_deg``). Every check on
+reading raises a one-line ``ValueError`` naming the file and the field.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ MAX_BYTES = 2**22
 
 
 def read_baseline_report(path) -> dict:
-    """``{"names", "covariance", "recordings", "source"}`` of a baseline report.
+    """``{"names", "covariance", "recordings", "source", "position_branches"}`` of a baseline
+    report (the branches' errors in rad).
 
     Raises
     ------
@@ -67,4 +70,23 @@ def read_baseline_report(path) -> dict:
     recordings = [
         str(r.get("file", "")) for r in document.get("recordings", []) if isinstance(r, dict)
     ]
-    return {"names": names, "covariance": matrix, "recordings": recordings, "source": shown}
+    branches = []
+    for branch in document.get("position_branches", []) or []:
+        errors = branch.get("errors_deg") if isinstance(branch, dict) else None
+        if not (
+            isinstance(errors, list)
+            and all(isinstance(e, int | float) and not isinstance(e, bool) for e in errors)
+            and all(math.isfinite(e) and abs(e) < 10.0 for e in errors)
+        ):
+            raise ValueError(
+                f"{shown}: position_branches must hold errors_deg lists of finite numbers "
+                f"below 10 deg, not {branch!r}"
+            )
+        branches.append(tuple(math.radians(e) for e in errors))
+    return {
+        "names": names,
+        "covariance": matrix,
+        "recordings": recordings,
+        "source": shown,
+        "position_branches": tuple(branches),
+    }
