@@ -95,3 +95,37 @@ def test_the_command_writes_the_set_and_identify_names_the_baseline(tmp_path, ca
     document = json.loads(capsys.readouterr().out)
     assert document["verdict"] == "healthy"
     assert document["baseline"]["report"].endswith("tuned.json")
+
+
+def test_position_errors_are_written_in_degrees_and_their_orders_read_back(tmp_path):
+    from planetias.estimation.baseline_result import BaselineResult
+    from planetias.model.planet_positions import with_position_errors
+    from planetias.scenarios.reports.baseline_report import FORMAT, VERSION, read_baseline_report
+
+    scenario = load_scenario("realistic/healthy")
+    errors = {"planet_1_position_error": 7e-4, "planet_2_position_error": -2.5e-4}
+    params = with_position_errors(scenario.parameters, errors)
+    tuned = tuple(
+        TunedValue(n, "rad", 0.0, v, 3e-5, (v - 6e-5, v + 6e-5), note="", additive=True)
+        for n, v in errors.items()
+    )
+    result = BaselineResult(
+        tuned=tuned, untold=(), correlation=np.eye(2), records=(), information={},
+        chi_square=1.0, degrees_of_freedom=1, converged=True, message="", iterations=1,
+        seconds=0.0, parameters=params, floor=0.0,
+        position_branches=({"errors_deg": [0.0, -0.0143, 0.0401], "delta_chi_square": 0.2},),
+    )  # fmt: skip
+    text = tuned_scenario_text(scenario, result, ["a.npz"], "t.json")
+    written = load_yaml_text(text, "<t>")["gearset"]["planet_position_error_deg"]
+    assert written == pytest.approx([0.0, np.degrees(7e-4), np.degrees(-2.5e-4)], rel=1e-9)
+    assert "planet_1_position_error 0.0401" in text  # the comment in degrees
+    report = tmp_path / "t.json"
+    document = {"format": FORMAT, "version": VERSION, **result.to_dict()}
+    report.write_text(json.dumps(document))
+    read = read_baseline_report(report)
+    assert read["position_branches"] == (pytest.approx(np.radians([0.0, -0.0143, 0.0401])),)
+    assert result.uncertainty().position_branches == read["position_branches"]
+    document["position_branches"] = [{"errors_deg": ["0.1"]}]
+    report.write_text(json.dumps(document))
+    with pytest.raises(ValueError, match=r"position_branches .*'0\.1'"):
+        read_baseline_report(report)
