@@ -2,7 +2,8 @@
 recordings, then later recordings judged with and without the baseline.
 
 For each gearbox (``--gearbox``: ``A`` and ``B`` on the paper's set, ``R`` on
-``realistic/healthy``), two healthy 10-revolution recordings at 40 and 75 N m are made the way
+``realistic/healthy``, ``P`` as ``R`` with its planets 0.045-0.06 deg off where the scenario
+puts them), two healthy 10-revolution recordings at 40 and 75 N m are made the way
 ``planetias record`` makes them (CVODES at the scenario's tolerances, 16 samples a line, then
 0.002 rad/s of white IAS noise and 10 ns of jitter), the baseline is fitted
 (:class:`planetias.estimation.BaselineFitter`, default settings) and timed (wall and CPU,
@@ -29,9 +30,9 @@ from planetias.estimation import (
     Identifier,
     MeasuredIAS,
 )
-from planetias.estimation.baseline_fold import TunedUncertainty
 from planetias.model.dynamics import PlanetaryModel
 from planetias.model.encoder_edges import FIRST_EDGE_LINE, ideal_edge_times
+from planetias.model.planet_positions import is_position_error, position_error
 from planetias.model.structure import structural_value
 from planetias.scenarios.loader import load_scenario
 from planetias.scenarios.recordings.recording_io import simulated_recording
@@ -51,6 +52,12 @@ GEARBOXES = {
         "damping.torsional_ratio=0.03", "damping.mesh_ratio=0.07",
         "model.planet_pin_stiffness_N_per_m=5e8", "gearset.masses_kg.sun=2.6",
         "gearset.masses_kg.carrier=6.0",
+    ]),
+    # R with planets where the scenario does not put them ([0, 0.03, -0.02] deg there)
+    "P": ("realistic", [
+        "damping.torsional_ratio=0.03", "damping.mesh_ratio=0.07",
+        "model.planet_pin_stiffness_N_per_m=5e8", "gearset.masses_kg.sun=2.6",
+        "gearset.masses_kg.carrier=6.0", "gearset.planet_position_error_deg=[0, -0.015, 0.04]",
     ]),
 }  # fmt: skip
 LOADS = (40.0, 75.0)
@@ -75,6 +82,8 @@ def true_value(params, name: str) -> float:
         return params.damping.mesh
     if name == "mesh_stiffness_factor":
         return params.stiffness.factor
+    if is_position_error(name):
+        return position_error(params, name)
     return structural_value(name).get(params)
 
 
@@ -96,7 +105,8 @@ def run(key: str, later: bool) -> dict:
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     print(f"\n== gearbox {key} ({healthy}): {'; '.join(gearbox)}")
     print(f"build {build:.1f} s; fit {wall:.1f} s wall, {cpu:.1f} s CPU, {result.iterations} "
-          f"Jacobians, {fitter.evaluations} evaluations, converged {result.converged}")  # fmt: skip
+          f"Jacobians, {fitter.evaluations} evaluations, converged {result.converged} "
+          f"({result.message})")  # fmt: skip
     info = result.information
     print(f"information matrix: rank {info['rank']} of {info['candidates']}, "
           f"condition {info['condition']:.3g}")  # fmt: skip
@@ -105,10 +115,22 @@ def run(key: str, later: bool) -> dict:
     zs, covered = [], 0
     for v in result.tuned:
         t = true_value(truth, v.name)
-        z = math.log(v.estimate / t) / v.relative_std
-        inside = v.interval95[0] <= t <= v.interval95[1]
+        if v.additive:  # a planet's position error [rad]: its deviation from the truth in
+            # the order of the fit or of a branch it could not exclude (told as a set)
+            planet = int(v.name.split("_")[1])
+            orders = [v.estimate, *(math.radians(b["errors_deg"][planet])
+                                    for b in result.position_branches)]  # fmt: skip
+            z = min(((e - t) / v.relative_std for e in orders), key=abs)
+        else:
+            z = math.log(v.estimate / t) / v.relative_std
+        inside = abs(z) <= 1.96 if v.additive else v.interval95[0] <= t <= v.interval95[1]
         covered += inside
         zs.append(abs(z))
+        if v.additive:  # shown in degrees
+            print(f"| {v.name} [deg] | {v.kind} | {math.degrees(v.scenario):.4g} | "
+                  f"{math.degrees(v.estimate):.4g} | {math.degrees(v.relative_std):.2g} | "
+                  f"{math.degrees(t):.4g} | {z:+.2f} | {inside} |")  # fmt: skip
+            continue
         print(f"| {v.name} | {v.kind} | {v.scenario:.4g} | {v.estimate:.4g} | "
               f"{100 * v.relative_std:.2g} % | {t:.4g} | {z:+.2f} | {inside} |")  # fmt: skip
     for u in result.untold:
@@ -123,7 +145,7 @@ def run(key: str, later: bool) -> dict:
 
 
 def judge(key, family, gearbox, scenario, result) -> dict:
-    uncertainty = TunedUncertainty([v.name for v in result.tuned], result.covariance())
+    uncertainty = result.uncertainty()
     settings = IdentificationSettings()
     against = Identifier(result.parameters, scenario.simulation, PPR, settings, uncertainty)
     plain = Identifier(scenario.parameters, scenario.simulation, PPR, settings)
@@ -134,6 +156,12 @@ def judge(key, family, gearbox, scenario, result) -> dict:
         for label, ident in (("tuned", against), ("plain", plain)):
             r = ident.identify(data)
             loss = r.estimates["tooth_stiffness_loss"]
+            size = next(v for k, v in r.estimates.items() if k.startswith("eccentricity")
+                        and not k.endswith("phase_deg"))  # fmt: skip
+            phase = r.estimates.get("eccentricity_phase_deg")
+            shown = ""
+            if phase is not None and phase.value is not None:
+                shown = f", phase {phase.value:.1f} deg"
             ok = r.verdict == expected
             if label == "tuned":
                 right += ok
@@ -141,7 +169,8 @@ def judge(key, family, gearbox, scenario, result) -> dict:
                 wrong += 1
             print(f"{key} {condition} against {label}: {r.verdict} (residual "
                   f"{r.adequacy.residual_over_noise:.3g} x noise), loss {loss.value:.4f} "
-                  f"[{loss.ci95[0]:.4f}, {loss.ci95[1]:.4f}], {r.seconds:.1f} s")  # fmt: skip
+                  f"[{loss.ci95[0]:.4f}, {loss.ci95[1]:.4f}], {size.name} {size.value:.4g}"
+                  f"{shown}, {r.seconds:.1f} s")  # fmt: skip
     return {"later_right": right, "plain_wrong": wrong}
 
 
