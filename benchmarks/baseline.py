@@ -11,7 +11,8 @@ the model build apart), and each value it fitted is compared with the truth. The
 (loss 0.3), a healthy and an eccentricity recording of the same gearbox (``--later``) are
 identified against the tuned scenario and against the plain one.
 
-Run: ``python benchmarks/baseline.py [--gearbox A,B,R] [--later]``. The last line holds
+Run: ``python benchmarks/baseline.py [--gearbox A,B,R,P] [--later] [--positions]``
+(``--positions``: the planets' position errors among the values fitted). The last line holds
 key=value pairs.
 """
 
@@ -26,6 +27,7 @@ import numpy as np
 from planetias.estimation import (
     BaselineFitter,
     BaselineRecord,
+    BaselineSettings,
     IdentificationSettings,
     Identifier,
     MeasuredIAS,
@@ -61,6 +63,7 @@ GEARBOXES = {
     ]),
 }  # fmt: skip
 LOADS = (40.0, 75.0)
+POSITIONS = [False]  # --positions: the planets' position errors fitted too
 PPR = 2500
 
 
@@ -98,7 +101,8 @@ def run(key: str, later: bool) -> dict:
     ]  # fmt: skip
     scenario = load_scenario(healthy)
     began = time.perf_counter()
-    fitter = BaselineFitter(scenario.parameters, scenario.simulation, PPR)
+    settings = BaselineSettings(positions=POSITIONS[0])
+    fitter = BaselineFitter(scenario.parameters, scenario.simulation, PPR, settings)
     build = time.perf_counter() - began
     wall, cpu = time.perf_counter(), time.process_time()
     result = fitter.fit(records)
@@ -178,7 +182,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--gearbox", default="A,B")
     parser.add_argument("--later", action="store_true")
+    parser.add_argument("--positions", action="store_true")
     args = parser.parse_args()
+    POSITIONS[0] = args.positions
     results = {k: run(k, args.later) for k in args.gearbox.split(",")}
     pairs = " ".join(f"{k}_{n}={v:.4g}" for k, r in results.items() for n, v in r.items())
     print(pairs)

@@ -124,7 +124,11 @@ class BaselineFitter:
             else [
                 *PARAMETER_CANDIDATES,
                 *(v.name for v in STRUCTURAL_VALUES),
-                *position_candidates(self.parameters.gearset.planets),
+                *(
+                    position_candidates(self.parameters.gearset.planets)
+                    if self.settings.positions
+                    else ()
+                ),
             ]
         )
         kept, absent = [], {}

@@ -83,6 +83,14 @@ class BaselineSettings:
         Most fits: another follows when the optimum informs a value held at the start [-].
     remove_drift : bool
         Divide a slow drift of the mean speed out of every recording first.
+    positions : bool
+        Fit the planets' position errors too (planets 1..N-1, :mod:`.baseline_positions`),
+        where the scenario's are not known. Off by default: on the realistic gearbox R,
+        whose positions are the scenario's, freeing them let the pin and the planet mass
+        move 4 of their standard deviations off the truth with the recordings explained as
+        well, and a later sun fault then read ``both`` (loss 0.274 for 0.3); on gearbox P,
+        whose planets are 0.05 deg off the scenario's, they are what explains its
+        recordings (docs/validation.md 11.3).
     """
 
     candidates: tuple | None = None
@@ -91,6 +99,7 @@ class BaselineSettings:
     solver: SolverSettings = field(default_factory=lambda: SolverSettings(max_iterations=60))
     rounds: int = 3
     remove_drift: bool = True
+    positions: bool = False
 
     def __post_init__(self) -> None:
         if self.candidates is not None:

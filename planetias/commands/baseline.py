@@ -56,6 +56,11 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--max-iterations", type=int, metavar="N", help="residual evaluations of the fit"
     )
+    parser.add_argument(
+        "--positions",
+        action="store_true",
+        help="fit the planets' position errors too (where the scenario's are not known)",
+    )
 
 
 def _loads(args, scenario) -> list[float]:
@@ -95,6 +100,8 @@ def run(args) -> int:
     settings = {}
     if args.max_iterations is not None:
         settings["max_iterations"] = args.max_iterations
+    if args.positions:
+        settings["positions"] = True
     with Progress(None, "tuning", quiet=args.quiet) as bar:
 
         def progress(stage, iteration, cost):

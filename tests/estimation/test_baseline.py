@@ -66,7 +66,9 @@ def tuned(recorded):
         )
         records.append(BaselineRecord(data, load))
     scenario = load_scenario("paper/healthy")
-    fitter = BaselineFitter(scenario.parameters, scenario.simulation, 2500)
+    # with the planets' positions (none is off): the mirror's likelihood-ratio refit holds them
+    settings = BaselineSettings(positions=True)
+    fitter = BaselineFitter(scenario.parameters, scenario.simulation, 2500, settings)
     return fitter, fitter.fit(records)
 
 

@@ -69,6 +69,18 @@ def test_an_additive_value_reports_its_change_in_its_unit():
     assert v.to_dict()["additive"] is True
 
 
+def test_the_positions_are_fitted_only_when_asked_for():
+    from planetias.estimation import BaselineFitter
+
+    scenario = load_scenario_plain("paper/healthy")
+    plain = BaselineFitter(scenario.parameters, scenario.simulation, 2500)
+    assert not any("position" in n for n in plain.candidates)
+    asked = BaselineFitter(
+        scenario.parameters, scenario.simulation, 2500, BaselineSettings(positions=True)
+    )
+    assert asked.candidates[-2:] == ("planet_1_position_error", "planet_2_position_error")
+
+
 def test_names_and_branches_are_checked():
     assert BaselineSettings(candidates=("planet_2_position_error",)).candidates == (
         "planet_2_position_error",
@@ -102,7 +114,8 @@ def test_a_realistic_gearbox_s_unknown_planet_positions_and_a_later_offset(recor
         data, _, _ = recorded("realistic/healthy", overrides, seed=int(load))
         records.append(BaselineRecord(data, load))
     scenario = load_scenario_plain("realistic/healthy")
-    result = BaselineFitter(scenario.parameters, scenario.simulation, 2500).fit(records)
+    settings = BaselineSettings(positions=True)
+    result = BaselineFitter(scenario.parameters, scenario.simulation, 2500, settings).fit(records)
     assert result.converged, result.message
     for record in result.records:
         assert 0.9 < record.residual_over_noise < 1.1  # without the positions: 1.13 and 1.33
