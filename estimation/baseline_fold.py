@@ -30,7 +30,7 @@ from planetias.model.structure import STRUCTURAL_VALUES, structural_value, struc
 
 from .prediction import model_direction
 
-__all__ = ["TunedUncertainty", "explaining_values", "fold_tuned"]
+__all__ = ["TunedUncertainty", "change_text", "explaining_values", "fold_tuned"]
 
 _PARAMETERS = ("mesh_damping_ratio", "mesh_stiffness_factor")
 
@@ -222,3 +222,11 @@ def _tunable(model, name: str) -> bool:
     if not (math.isfinite(value) and value > 0):
         return False
     return bool(np.any(structure_derivative(model, model.params, name)))
+
+
+def change_text(row: dict) -> str:
+    """An explaining value's change (:func:`explaining_values`) as a reader takes it: per
+    cent of a scaled value, degrees of a planet's position."""
+    if row.get("change_rad") is not None:
+        return f"{math.degrees(row['change_rad']):+.3g} deg"
+    return f"{100 * math.expm1(row['log_change']):+.3g} %"

@@ -32,14 +32,14 @@ from planetias.model.fault_timing import excitation_lines
 from planetias.model.orders import characteristic_orders
 from planetias.model.parameters import Condition
 
-from .baseline_fold import TunedUncertainty, explaining_values, fold_tuned
+from .baseline_fold import TunedUncertainty, change_text, explaining_values, fold_tuned
 from .candidates import Ladder
 from .data import MeasuredIAS
 from .eccentricity_mechanism import carrier_is_symmetric, default_mechanism, mechanism
 from .floor_selection import at_its_floor, kept_at_the_floor, simplest_at_its_floor
 from .period_prediction import PlanetPeriodPrediction
 from .planet_candidates import planet_estimates, planet_outcome
-from .position_labels import identify_over_labellings
+from .position_labels import check_branches, identify_over_labellings
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
 from .recording_quality import RecordingError, assess_recording
@@ -101,6 +101,7 @@ class Identifier:
         self.settings = settings or IdentificationSettings()
         if baseline is not None and not isinstance(baseline, TunedUncertainty):
             raise TypeError(f"baseline={baseline!r} must be a TunedUncertainty")
+        check_branches(baseline, parameters.gearset.planets)
         self.baseline = baseline
         if not isinstance(self.settings, IdentificationSettings):
             raise TypeError(f"settings={settings!r} must be an IdentificationSettings")
@@ -463,7 +464,7 @@ class Identifier:
             return fit_quality, ()
         excess = fit_quality.chi_square - fit_quality.dof
         told = [
-            f"{r['name']} (a change of {_change(r)} lowers chi-square by "
+            f"{r['name']} (a change of {change_text(r)} lowers chi-square by "
             f"{r['chi_square_gain']:.4g})"
             for r in rows
             if r["chi_square_gain"] > 0.1 * max(excess, 1.0)
@@ -495,10 +496,3 @@ class Identifier:
 def identify(parameters, simulation, data: MeasuredIAS, settings=None, progress=None):
     """Identify the condition behind a recording (see :class:`Identifier`)."""
     return Identifier(parameters, simulation, data.ppr, settings).identify(data, progress)
-
-
-def _change(row: dict) -> str:
-    """An explaining value's change as a reader takes it: per cent, or degrees of position."""
-    if row.get("change_rad") is not None:
-        return f"{math.degrees(row['change_rad']):+.3g} deg"
-    return f"{100 * math.expm1(row['log_change']):+.3g} %"

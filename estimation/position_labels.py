@@ -23,13 +23,23 @@ import math
 
 from planetias.model.planet_positions import with_position_errors
 
-__all__ = ["identify_over_labellings"]
+__all__ = ["check_branches", "identify_over_labellings"]
 
 log = logging.getLogger(__name__)
 
 
 def _errors_deg(errors) -> str:
     return "[" + ", ".join(f"{math.degrees(e):.4g}" for e in errors) + "]"
+
+
+def check_branches(baseline, planets: int) -> None:
+    """ValueError (the report named) unless every position branch has one error a planet."""
+    for errors in () if baseline is None else baseline.position_branches:
+        if len(errors) != planets:
+            raise ValueError(
+                f"{baseline.source}: a position branch of {len(errors)} planets for a set of "
+                f"{planets}"
+            )
 
 
 def identify_over_labellings(identifier, data, result, progress=None):
@@ -47,11 +57,6 @@ def identify_over_labellings(identifier, data, result, progress=None):
     plain = dataclasses.replace(baseline, position_branches=())
     best, tried = None, []
     for errors in branches:
-        if len(errors) != params.gearset.planets:
-            raise ValueError(
-                f"{baseline.source}: a position branch of {len(errors)} planets for a set of "
-                f"{params.gearset.planets}"
-            )
         names = {f"planet_{i}_position_error": e for i, e in enumerate(errors) if i > 0}
         moved = with_position_errors(params, names)
         log.info("identifying again with the planets' errors in another order: %s deg",

@@ -71,7 +71,10 @@ def read_baseline_report(path) -> dict:
         str(r.get("file", "")) for r in document.get("recordings", []) if isinstance(r, dict)
     ]
     branches = []
-    for branch in document.get("position_branches", []) or []:
+    listed = document.get("position_branches", [])
+    if not isinstance(listed, list):
+        raise ValueError(f"{shown}: position_branches must be a list, not {listed!r}")
+    for branch in listed:
         errors = branch.get("errors_deg") if isinstance(branch, dict) else None
         if not (
             isinstance(errors, list)

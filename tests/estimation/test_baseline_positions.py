@@ -62,6 +62,13 @@ def test_the_coordinate_has_the_log_ratios_prior():
     assert "%" not in out["reasons"]["planet_1_position_error"]
 
 
+def test_an_explanation_says_a_position_s_change_in_degrees():
+    from planetias.estimation.baseline_fold import change_text
+
+    assert change_text({"change_rad": math.radians(0.012), "log_change": None}) == "+0.012 deg"
+    assert change_text({"change_rad": None, "log_change": math.log(1.1)}) == "+10 %"
+
+
 def test_an_additive_value_reports_its_change_in_its_unit():
     v = TunedValue("planet_1_position_error", "rad", 0.0, 2e-4, 3e-5, (1.4e-4, 2.6e-4),
                    additive=True)  # fmt: skip
@@ -89,6 +96,12 @@ def test_names_and_branches_are_checked():
         BaselineSettings(candidates=("planet_position_eror",))
     with pytest.raises(ValueError, match=r"position branch \[0\.0, 0\.7\]"):
         TunedUncertainty((), np.zeros((0, 0)), position_branches=((0.0, 0.7),))
+    from planetias.estimation import Identifier
+
+    scenario = load_scenario_plain("paper/healthy")
+    two = TunedUncertainty((), np.zeros((0, 0)), "t.json", position_branches=((0.0, 1e-4),))
+    with pytest.raises(ValueError, match=r"t\.json: a position branch of 2 planets for a set of 3"):
+        Identifier(scenario.parameters, scenario.simulation, 2500, baseline=two)
 
 
 # gearbox P of benchmarks/baseline.py: damping, pin and masses off the realistic scenario,

@@ -129,3 +129,7 @@ def test_position_errors_are_written_in_degrees_and_their_orders_read_back(tmp_p
     report.write_text(json.dumps(document))
     with pytest.raises(ValueError, match=r"position_branches .*'0\.1'"):
         read_baseline_report(report)
+    document["position_branches"] = 5
+    report.write_text(json.dumps(document))
+    with pytest.raises(ValueError, match="position_branches must be a list, not 5"):
+        read_baseline_report(report)
