@@ -50,8 +50,6 @@ def identify_over_labellings(identifier, data, result, progress=None):
     branches = () if baseline is None else baseline.position_branches
     if not branches or result.verdict != "inconclusive":
         return result
-    from .identify import Identifier  # the module that calls this one
-
     params = identifier.model.params
     current = params.gearset.planet_position_errors or (0.0,) * params.gearset.planets
     plain = dataclasses.replace(baseline, position_branches=())
@@ -61,7 +59,8 @@ def identify_over_labellings(identifier, data, result, progress=None):
         moved = with_position_errors(params, names)
         log.info("identifying again with the planets' errors in another order: %s deg",
                  _errors_deg(errors))  # fmt: skip
-        other = Identifier(moved, identifier.simulation, identifier.ppr, identifier.settings, plain)
+        build = type(identifier)  # an Identifier: this module is imported by its own
+        other = build(moved, identifier.simulation, identifier.ppr, identifier.settings, plain)
         found = other.identify(data, progress)
         ratio = found.adequacy.residual_over_noise
         tried.append(f"{_errors_deg(errors)} deg: {found.verdict} ({ratio:.3g} x noise)")
