@@ -23,6 +23,8 @@ import math
 
 from planetias.model.planet_positions import with_position_errors
 
+from .result import ConvergenceError
+
 __all__ = ["check_branches", "identify_over_labellings"]
 
 log = logging.getLogger(__name__)
@@ -61,7 +63,11 @@ def identify_over_labellings(identifier, data, result, progress=None):
                  _errors_deg(errors))  # fmt: skip
         build = type(identifier)  # an Identifier: this module is imported by its own
         other = build(moved, identifier.simulation, identifier.ppr, identifier.settings, plain)
-        found = other.identify(data, progress)
+        try:
+            found = other.identify(data, progress)
+        except (ValueError, ConvergenceError) as error:  # that order's fits: said, not raised
+            tried.append(f"{_errors_deg(errors)} deg: not identified ({error})")
+            continue
         ratio = found.adequacy.residual_over_noise
         tried.append(f"{_errors_deg(errors)} deg: {found.verdict} ({ratio:.3g} x noise)")
         if found.verdict != "inconclusive" and (

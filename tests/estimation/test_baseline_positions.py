@@ -150,3 +150,41 @@ def test_a_realistic_gearbox_s_unknown_planet_positions_and_a_later_offset(recor
     assert abs(found.estimates["eccentricity_phase_deg"].value - 30.0) < 5.0
     # (its size moves with what the baseline left combined, the sun bearing above all:
     # 21.0 and 31.9 um in two runs of the benchmark; docs/validation.md 11.3)
+
+
+def test_an_order_whose_identification_fails_is_said_and_the_result_kept():
+    import dataclasses
+    from types import SimpleNamespace
+
+    from planetias.estimation.position_labels import identify_over_labellings
+    from planetias.estimation.result import ConvergenceError
+
+    @dataclasses.dataclass(frozen=True)
+    class Result:  # the fields the relabelling reads and replaces
+        verdict: str
+        adequacy: object
+        notes: dict
+        seconds: float
+
+    params = load_scenario_plain("paper/healthy").parameters
+    branches = ((0.0, 2e-4, -1e-4), (0.0, -1e-4, 2e-4))
+
+    class Stand:  # an identifier: each other order's fit fails
+        def __init__(self, parameters, simulation, ppr, settings, baseline):
+            self.model = SimpleNamespace(params=parameters)
+            self.simulation, self.ppr, self.settings, self.baseline = (
+                simulation, ppr, settings, baseline)  # fmt: skip
+
+        def identify(self, data, progress=None):
+            raise ConvergenceError("the both fit did not converge", fit=None)
+
+    baseline = TunedUncertainty((), np.zeros((0, 0)), "t.json", position_branches=branches)
+    stand = Stand(params, None, 2500, None, baseline)
+    left = Result("inconclusive", SimpleNamespace(residual_over_noise=1.8), {}, 1.0)
+    out = identify_over_labellings(stand, None, left)
+    assert out.verdict == "inconclusive" and out.seconds == 1.0
+    note = out.notes["position_labels"]
+    assert note.count("not identified (the both fit did not converge)") == 2
+    # a result that explains its recording is never identified again
+    right = Result("healthy", SimpleNamespace(residual_over_noise=1.0), {}, 1.0)
+    assert identify_over_labellings(stand, None, right) is right
