@@ -21,7 +21,11 @@ import dataclasses
 import logging
 import math
 
-from planetias.model.planet_positions import with_position_errors
+from planetias.model.planet_positions import (
+    is_position_error,
+    position_planet,
+    with_position_errors,
+)
 
 from .result import ConvergenceError
 
@@ -35,8 +39,17 @@ def _errors_deg(errors) -> str:
 
 
 def check_branches(baseline, planets: int) -> None:
-    """ValueError (the report named) unless every position branch has one error a planet."""
-    for errors in () if baseline is None else baseline.position_branches:
+    """ValueError (the report named) unless every tuned position names a planet of the set
+    and every position branch has one error a planet."""
+    if baseline is None:
+        return
+    for name in baseline.names:
+        if is_position_error(name):
+            try:
+                position_planet(name, planets)
+            except ValueError as error:
+                raise ValueError(f"{baseline.source}: {error}") from None
+    for errors in baseline.position_branches:
         if len(errors) != planets:
             raise ValueError(
                 f"{baseline.source}: a position branch of {len(errors)} planets for a set of "

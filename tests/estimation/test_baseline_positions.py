@@ -102,6 +102,9 @@ def test_names_and_branches_are_checked():
     two = TunedUncertainty((), np.zeros((0, 0)), "t.json", position_branches=((0.0, 1e-4),))
     with pytest.raises(ValueError, match=r"t\.json: a position branch of 2 planets for a set of 3"):
         Identifier(scenario.parameters, scenario.simulation, 2500, baseline=two)
+    far = TunedUncertainty(("planet_5_position_error",), np.eye(1) * 1e-10, "t.json")
+    with pytest.raises(ValueError, match=r"t\.json: 'planet_5_position_error' is not a planet"):
+        Identifier(scenario.parameters, scenario.simulation, 2500, baseline=far)
 
 
 # gearbox P of benchmarks/baseline.py: damping, pin and masses off the realistic scenario,
