@@ -33,6 +33,15 @@ import numpy as np
 from planetias.model.affine_form import ANGLE, AffineForm
 from planetias.model.dynamics import PARAMETER_INDEX, PlanetaryModel
 from planetias.model.parameters import Condition
+from planetias.model.planet_positions import (
+    form_at,
+    is_position_error,
+    position_direction,
+    position_error,
+    position_error_names,
+    position_planet,
+    with_position_errors,
+)
 from planetias.model.structure import (
     STRUCTURAL_VALUES,
     structural_value,
@@ -43,19 +52,7 @@ from planetias.model.structure import (
 
 from .baseline_inputs import MAX_RATIO, PARAMETER_CANDIDATES, BaselineRecord, BaselineSettings
 from .baseline_outcome import baseline_result
-from .baseline_positions import (
-    POSITION_BOUND,
-    describe_std,
-    form_at,
-    held_unless_required,
-    is_position_error,
-    position_candidates,
-    position_direction,
-    position_error,
-    position_planet,
-    position_scale,
-    with_position_errors,
-)
+from .baseline_positions import POSITION_BOUND, describe_std, held_unless_required, position_scale
 from .baseline_result import BaselineResult
 from .baseline_selection import classify
 from .fit import solve
@@ -125,7 +122,7 @@ class BaselineFitter:
                 *PARAMETER_CANDIDATES,
                 *(v.name for v in STRUCTURAL_VALUES),
                 *(
-                    position_candidates(self.parameters.gearset.planets)
+                    position_error_names(self.parameters.gearset.planets)
                     if self.settings.positions
                     else ()
                 ),

@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 
+from planetias.model.planet_positions import is_position_error
 from planetias.model.structure import structural_value
 
 from .baseline_inputs import PARAMETER_CANDIDATES
-from .baseline_positions import is_position_error, position_branches, position_scale
+from .baseline_positions import position_branches, position_scale
 from .baseline_result import BaselineResult, RecordFit, TunedValue, UntoldValue
 
 __all__ = ["baseline_result"]

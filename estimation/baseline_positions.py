@@ -22,15 +22,7 @@ import math
 
 import numpy as np
 
-from planetias.model.planet_positions import (
-    form_at,
-    is_position_error,
-    position_direction,
-    position_error,
-    position_error_names,
-    position_planet,
-    with_position_errors,
-)
+from planetias.model.planet_positions import is_position_error, position_planet
 
 from .uncertainty import CHI2_1_95
 
@@ -39,17 +31,10 @@ __all__ = [
     "POSITION_BOUND",
     "POSITION_PRIOR_STD",
     "describe_std",
-    "form_at",
     "held_unless_required",
-    "is_position_error",
     "position_branches",
-    "position_candidates",
-    "position_direction",
-    "position_error",
-    "position_planet",
     "position_scale",
     "relabellings",
-    "with_position_errors",
 ]
 
 POSITION_PRIOR_STD = math.radians(0.1)
@@ -60,11 +45,6 @@ of a degree, so the scenario's nominal positions are well inside it)."""
 POSITION_BOUND = math.radians(1.0)
 """The most a fit may move a planet from the scenario's position [rad]: ten prior standard
 deviations, and a bore 0.7 mm off at 39 mm, which no carrier that assembles has."""
-
-
-def position_candidates(planets: int) -> tuple[str, ...]:
-    """The position errors a set of ``planets`` has to tune (none for one planet)."""
-    return position_error_names(planets)
 
 
 def position_scale(prior_std: float) -> float:
@@ -122,7 +102,7 @@ def position_branches(fitter, fitted, theta, records, chi_square: float) -> list
         return []
     values = fitter._unpack(fitted, theta, records)
     params = fitter.parameters_at(values)
-    errors = params.gearset.planet_position_errors or (0.0,) * planets
+    errors = params.gearset.position_errors
     index = {n: position_planet(n, planets) for n in names}
     scale = position_scale(fitter.settings.prior_std)
     out = []

@@ -66,7 +66,7 @@ def identify_over_labellings(identifier, data, result, progress=None):
     if not branches or result.verdict != "inconclusive":
         return result
     params = identifier.model.params
-    current = params.gearset.planet_position_errors or (0.0,) * params.gearset.planets
+    current = params.gearset.position_errors
     plain = dataclasses.replace(baseline, position_branches=())
     best, tried = None, []
     for errors in branches:

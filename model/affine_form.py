@@ -274,6 +274,15 @@ class AffineForm:
         other.structure = structure
         return other
 
+    def at_model(self, model, structure: np.ndarray) -> AffineForm:
+        """The same form for ``model``, a copy of this form's model on a gear set whose planets
+        sit elsewhere (:func:`.planet_positions.form_at`), with its ``structure`` and the
+        angles of its lines of action."""
+        other = self.at_structure(structure)
+        other.model = model
+        other._line_angles = np.asarray(model.balance.sun_line_angles, dtype=float)
+        return other
+
     def structure_direction(self, name: str, p: np.ndarray, ds: np.ndarray) -> PartsDirection:
         """The direction that moves the structure by ``ds`` (per unit of it), at ``p``."""
         if "structure" not in self._lazy:  # built when a structural direction first asks

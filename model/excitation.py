@@ -44,6 +44,7 @@ inside the integrator branches.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import casadi as ca
@@ -179,6 +180,20 @@ class MeshExcitation(NodeStiffness):
         self._planet_ring_offsets = planet_tooth_ring_offsets(g)
         self._ring_offsets = ring_tooth_offsets(g)
         self._node_memo = NodeMemo()
+
+    def on_gearset(self, gearset):
+        """This excitation on ``gearset``, the same teeth and planets at other positions:
+        the series and pulses shared, what the planets' positions place recomputed, an
+        empty memo (:mod:`.planet_positions`)."""
+        same = ("planets", "sun_teeth", "planet_teeth", "ring_teeth")
+        if any(getattr(self.gearset, n) != getattr(gearset, n) for n in same):
+            raise ValueError("on_gearset moves the planets only: the teeth and planets must stay")
+        other = copy.copy(self)
+        other.gearset = gearset
+        other._planet_ring_offsets = planet_tooth_ring_offsets(gearset)
+        other._ring_offsets = ring_tooth_offsets(gearset)
+        other._node_memo = NodeMemo(self._node_memo.limit_bytes)
+        return other
 
     def fault_drop(self, v):
         """Smoothed stiffness drop of the faulty sun pair at s = 1 [N/m] (numpy, the exact

@@ -333,6 +333,11 @@ class PlanetaryGearSet:
 
     # -- kinematics of the assembly --------------------------------------------------------
     @property
+    def position_errors(self) -> tuple[float, ...]:
+        """Each planet's position error [rad], zeros where none is given (N entries)."""
+        return self.planet_position_errors or (0.0,) * self.planets
+
+    @property
     def planet_angles(self) -> np.ndarray:
         """Angular positions psi_i of the planets in the carrier frame [rad], i = 0..N-1.
 

@@ -11,9 +11,10 @@ A planet ``i`` off its nominal angle by ``delta_i`` moves three things of the mo
   constant structure, :mod:`.structure`).
 
 The mesh-stiffness series, the tooth pulses and the torque balance's algebra are the same
-functions of the gear set, so a model at other position errors is the same excitation with
-another gear set (:func:`excitation_at`) and the same affine form with the structure and the
-line angles of the new one (:func:`form_at`): no potential-energy mesh model is rebuilt
+functions of the gear set, so a model at other position errors is the same excitation on
+another gear set (:meth:`.excitation.MeshExcitation.on_gearset`) and the same affine form
+with the structure and the line angles of the new one (:func:`form_at`,
+:meth:`.affine_form.AffineForm.at_model`): no potential-energy mesh model is rebuilt
 (3.5-10 s). A common rotation of every planet is a rotation of the carrier's zero, which the
 encoder offset already is, so planet 0 is the reference and planets ``1..N-1`` are the
 values (:func:`position_error_names`).
@@ -30,16 +31,11 @@ import copy
 import dataclasses
 import re
 
-import numpy as np
-
 from .affine_form import ExcitationDirection, SumDirection
-from .fault_timing import planet_tooth_ring_offsets, ring_tooth_offsets
-from .node_memo import NodeMemo
 from .structure import structure_vector
 
 __all__ = [
     "POSITION_STEP",
-    "excitation_at",
     "form_at",
     "is_position_error",
     "position_direction",
@@ -82,39 +78,24 @@ def position_error(params, name: str) -> float:
     """The position error ``name`` of ``params``' gear set [rad] (0 where none is given)."""
     g = params.gearset
     i = position_planet(name, g.planets)
-    return float(g.planet_position_errors[i]) if g.planet_position_errors else 0.0
+    return float(g.position_errors[i])
 
 
 def with_position_errors(params, values: dict):
     """``params`` with the named planets' position errors [rad] replaced (the others kept)."""
     g = params.gearset
-    errors = list(g.planet_position_errors or (0.0,) * g.planets)
+    errors = list(g.position_errors)
     for name, value in values.items():
         errors[position_planet(name, g.planets)] = float(value)
     gearset = dataclasses.replace(g, planet_position_errors=tuple(errors))
     return dataclasses.replace(params, gearset=gearset)
 
 
-def excitation_at(excitation, gearset):
-    """``excitation`` on ``gearset`` (the same teeth and meshes, other planet positions): its
-    series and pulses shared, what the planets' positions place recomputed, an empty memo."""
-    old = excitation.gearset
-    same = ("planets", "sun_teeth", "planet_teeth", "ring_teeth")
-    if any(getattr(old, n) != getattr(gearset, n) for n in same):
-        raise ValueError("excitation_at moves the planets only: the teeth and planets must stay")
-    other = copy.copy(excitation)
-    other.gearset = gearset
-    other._planet_ring_offsets = planet_tooth_ring_offsets(gearset)
-    other._ring_offsets = ring_tooth_offsets(gearset)
-    other._node_memo = NodeMemo(excitation._node_memo.limit_bytes)
-    return other
-
-
 def form_at(form, params):
     """The affine ``form`` of the model at ``params``' planet positions: its excitation on
     the new gear set, the structure and the lines of action of the new assembly."""
     model = form.model
-    excitation = excitation_at(model.excitation, params.gearset)
+    excitation = model.excitation.on_gearset(params.gearset)
     twin = type(model)(params, excitation, symbolic=False)
     if twin.balance.dofs != model.balance.dofs:
         raise ValueError(f"the planets' positions change the coordinates of {model.balance.dofs}")
@@ -122,10 +103,7 @@ def form_at(form, params):
     moved.params = params
     moved.excitation = excitation
     moved.balance = twin.balance
-    other = form.at_structure(structure_vector(twin))
-    other.model = moved
-    other._line_angles = np.asarray(twin.balance.sun_line_angles, dtype=float)
-    return other
+    return form.at_model(moved, structure_vector(twin))
 
 
 def position_direction(form, p, name: str, params=None, step=POSITION_STEP) -> SumDirection:

@@ -200,18 +200,14 @@ def tuned_scenario_text(scenario, result, recordings, report_name: str) -> str:
             text.set(key, _number(value), "kept (the scenario's value, made explicit)")
     positions = [v for v in result.tuned if v.additive]
     if positions:
-        errors = params.gearset.planet_position_errors or (0.0,) * params.gearset.planets
+        errors = params.gearset.position_errors
         said = "; ".join(
             f"{v.name} {_number(math.degrees(v.estimate))} +- "
             f"{math.degrees(v.relative_std):.2g} deg"
             + ("" if v.kind == "tuned" else " (in combination)")
             for v in positions
         )
-        before = scenario.parameters.gearset
-        was = [
-            _number(math.degrees(e))
-            for e in (before.planet_position_errors or (0.0,) * before.planets)
-        ]
+        was = [_number(math.degrees(e)) for e in scenario.parameters.gearset.position_errors]
         text.set(
             POSITION_KEY,
             "[" + ", ".join(_number(math.degrees(e)) for e in errors) + "]",

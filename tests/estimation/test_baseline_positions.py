@@ -16,9 +16,7 @@ import pytest
 from planetias.estimation.baseline_fold import TunedUncertainty
 from planetias.estimation.baseline_inputs import BaselineSettings
 from planetias.estimation.baseline_positions import (
-    POSITION_PRIOR_STD,
     describe_std,
-    position_scale,
     relabellings,
 )
 from planetias.estimation.baseline_result import TunedValue
@@ -49,9 +47,8 @@ def test_the_orders_of_three_planets_by_hand():
 
 
 def test_the_coordinate_has_the_log_ratios_prior():
-    scale = position_scale(PRIOR_STD)
-    assert scale * PRIOR_STD == pytest.approx(POSITION_PRIOR_STD)
-    assert describe_std(0.1, PRIOR_STD) == f"+-{math.degrees(0.1 * scale):.3g} deg"
+    # a tenth of the coordinate: 0.1 x 0.1 deg / ln 2 of position, by hand
+    assert describe_std(0.1, PRIOR_STD) == "+-0.0144 deg"
     # the classification's reasons read the position in degrees, the others in per cent
     rng = np.random.default_rng(5)
     jac = np.hstack([40 * rng.normal(size=(300, 1)), 1e-5 * rng.normal(size=(300, 1))])

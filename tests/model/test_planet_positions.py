@@ -14,7 +14,6 @@ from planetias.estimation.prediction import PeriodicPrediction
 from planetias.model.affine_form import AffineForm
 from planetias.model.dynamics import PlanetaryModel
 from planetias.model.planet_positions import (
-    excitation_at,
     form_at,
     position_direction,
     position_error,
@@ -82,4 +81,4 @@ def test_names_and_refusals():
     other = load_scenario("paper/healthy", teeth).parameters
     model = PlanetaryModel(params, symbolic=False)
     with pytest.raises(ValueError, match="teeth and planets must stay"):
-        excitation_at(model.excitation, other.gearset)
+        model.excitation.on_gearset(other.gearset)
