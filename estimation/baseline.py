@@ -252,7 +252,7 @@ class BaselineFitter:
             if shift:
                 data = dataclasses.replace(data, end_line=data.end_line + shift)
             average = data.periodic_average(self.lines)
-            weights = 1.0 / np.sqrt(noise**2 / average.counts + floor**2)
+            weights = average.weights(noise, floor)
             prepared.append(
                 _Record(data.source, float(record.load_torque), average, weights, noise, speed)
             )

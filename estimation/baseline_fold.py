@@ -127,7 +127,7 @@ def _weighted_jacobians(identifier, fit, average, noise, floor, names, predictio
     prediction = identifier.prediction if prediction is None else prediction
     p = np.array([fit.values[n] for n in PARAMETER_NAMES])
     offset = float(fit.values.get("encoder_offset", 0.0))
-    weights = 1.0 / np.sqrt(noise**2 / average.counts + floor**2)
+    weights = average.weights(noise, floor)
     own = [u for u in fit.unknowns if u != "ias_offset"]
     extra = _log_directions(identifier, p, names, prediction)
     directions = [model_direction(u) for u in own] + [d for d, _ in extra]

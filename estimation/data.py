@@ -144,16 +144,18 @@ class MeasuredIAS:
         """Carrier revolutions spanned [-]."""
         return self.size / self.ppr
 
-    def periodic_average(self, lines_per_period: int) -> PeriodicAverage:
+    def periodic_average(self, lines_per_period: int, partial: bool = False) -> PeriodicAverage:
         """Average the intervals by their line modulo ``lines_per_period``.
 
         Every phase of the period gets the mean of all its intervals (a partial last period
-        included), with its count; see :class:`PeriodicAverage`.
+        included), with its count; see :class:`PeriodicAverage`. With ``partial`` a record
+        shorter than the period is averaged too: the phases it does not reach have a count
+        of 0 (and a mean of 0, weighed 0 by :meth:`PeriodicAverage.weights`).
         """
         lines = int(lines_per_period)
         if lines < 2:
             raise ValueError(f"lines_per_period={lines_per_period!r} must be >= 2")
-        if self.size < lines:
+        if self.size < lines and not partial:
             raise ValueError(
                 f"{self.source}: {self.size} line intervals are fewer than one excitation "
                 f"period ({lines} lines)"
@@ -161,7 +163,7 @@ class MeasuredIAS:
         phase = np.mod(self.end_line, lines)
         counts = np.bincount(phase, minlength=lines).astype(float)
         sums = np.bincount(phase, weights=self.speed, minlength=lines)
-        mean = sums / counts
+        mean = np.divide(sums, counts, out=np.zeros(lines), where=counts > 0)
         deviation = self.speed - mean[phase]
         within = float(np.sum(deviation**2))
         return PeriodicAverage(mean, counts, within, self.size, noise_spectrum(deviation, lines))
@@ -196,7 +198,8 @@ class PeriodicAverage:
     Attributes
     ----------
     mean : ndarray (L,)
-        Mean IAS of the intervals ending at lines ``j (mod L)``, j = 0..L-1 [rad/s].
+        Mean IAS of the intervals ending at lines ``j (mod L)``, j = 0..L-1 [rad/s] (0 at a
+        phase without an interval).
     counts : ndarray (L,)
         Intervals averaged into each phase [-].
     within_sum_of_squares : float
@@ -222,8 +225,21 @@ class PeriodicAverage:
 
     @property
     def periods(self) -> float:
-        """Periods averaged (mean count) [-]."""
-        return float(self.counts.mean())
+        """Periods averaged (mean count over the phases the record reaches) [-]."""
+        return float(self.counts.sum() / self.observed)
+
+    @property
+    def observed(self) -> int:
+        """Phases that hold an interval (all L but for a partial average) [-]."""
+        return int(np.count_nonzero(self.counts))
+
+    def weights(self, noise: float, floor: float = 0.0) -> np.ndarray:
+        """``1 / sigma`` of each phase mean for ``noise`` of one interval and the model's
+        ``floor`` [s/rad]: ``1 / sqrt(noise^2 / count + floor^2)``, 0 where no interval is."""
+        held = self.counts > 0
+        variance = np.full(self.lines, np.inf)
+        variance[held] = noise**2 / self.counts[held] + floor**2
+        return 1.0 / np.sqrt(variance)
 
     @property
     def noise_rms(self) -> float | None:
@@ -231,8 +247,8 @@ class PeriodicAverage:
 
         None with fewer than two periods (no scatter to see).
         """
-        dof = self.n_samples - self.lines
-        if dof < max(10, self.lines // 10):
+        dof = self.n_samples - self.observed
+        if dof < max(10, self.observed // 10):
             return None
         return math.sqrt(self.within_sum_of_squares / dof)
 

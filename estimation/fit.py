@@ -124,7 +124,7 @@ class PeriodicResiduals:
         self.average = average
         self.noise = float(noise)
         self.floor = float(floor)
-        self.weights = 1.0 / np.sqrt(self.noise**2 / average.counts + self.floor**2)
+        self.weights = average.weights(self.noise, self.floor)
 
     @property
     def n_samples(self) -> int:
@@ -138,8 +138,8 @@ class PeriodicResiduals:
 
     @property
     def statistic_samples(self) -> int:
-        """Residuals behind the chi-square: the L phases."""
-        return self.average.lines
+        """Residuals behind the chi-square: the phases that hold an interval."""
+        return self.average.observed
 
     def predicted(self, theta) -> np.ndarray:
         """Predicted IAS by phase [rad/s] (NaN without a stable orbit)."""
@@ -181,7 +181,7 @@ class PeriodicResiduals:
         spectrum = self.average.spectrum
         if spectrum is None:
             return None
-        periods = float(np.mean(self.average.counts))
+        periods = self.average.periods
         floor = periods * self.floor**2
         return (spectrum + floor) / (self.noise**2 + floor)
 

@@ -112,7 +112,7 @@ def kept_at_the_floor(evidence, criterion_best: str, kept: str) -> tuple:
 
 def floor_matters(identifier, average, noise, floor) -> bool:
     """The floor exceeds a hundredth of a phase mean's noise (periodic mode)."""
-    per_phase = noise / math.sqrt(float(np.mean(average.counts)))
+    per_phase = noise / math.sqrt(average.periods)
     return identifier.settings.mode == "periodic" and floor > 0.01 * per_phase
 
 
@@ -128,7 +128,7 @@ def at_its_floor(identifier, fit, average, noise, floor):
     p = np.array([fit.values[n] for n in PARAMETER_NAMES])
     own = max(floor, model_floor(identifier.prediction, identifier.simulation, p))
     predicted = identifier._curves(fit, average)["predicted"]
-    weights = 1.0 / np.sqrt(noise**2 / average.counts + own**2)
+    weights = average.weights(noise, own)
     chi2 = float(np.sum((weights * (predicted - average.mean)) ** 2))
     log.info("floor at the selected model: %.3g rad/s rms (chi-square %.4g)", own, chi2)
     return dataclasses.replace(fit, chi_square=min(chi2, fit.chi_square)), own

@@ -484,12 +484,13 @@ class Identifier:
         p = np.array([fit.values[n] for n in PARAMETER_NAMES])
         predicted = prediction.ias(p, fit.values["encoder_offset"]) + fit.values["ias_offset"]
         angle = 2.0 * math.pi * np.arange(prediction.lines) / self.ppr
+        held = average.counts > 0  # a record shorter than the period reaches some phases
         return {
-            "angle": angle,
-            "measured": average.mean,
-            "predicted": predicted,
-            "residual": average.mean - predicted,
-            "counts": average.counts,
+            "angle": angle[held],
+            "measured": average.mean[held],
+            "predicted": predicted[held],
+            "residual": (average.mean - predicted)[held],
+            "counts": average.counts[held],
         }
 
 

@@ -39,7 +39,7 @@ from .beside_starts import beside_starts
 from .candidates import Ladder, Start
 from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
-from .ring_candidates import criterion_of, sun_fits_over
+from .ring_candidates import cannot_win, criterion_of, sun_fits_over
 from .selection import compare
 from .severe_faults import severe_fault_start, the_better_fit
 from .starts import tooth_scores
@@ -68,6 +68,11 @@ def paired_scatter_noise(data, average) -> float | None:
     return 1.4826 * float(np.median(np.abs(deviation) * np.sqrt(c / (c - 1.0))))
 
 
+MIN_PLANET_TURNS = 2
+"""Planet turns relative to the carrier a record must hold for the planet's candidate: each
+tooth meets the sun and the ring twice [-]."""
+
+
 class PlanetLadder(Ladder):
     """The planet's candidate against the planet period's average (module notes).
 
@@ -83,28 +88,27 @@ class PlanetLadder(Ladder):
     def __init__(self, identifier, data, noise, floor, progress=None):
         g = identifier.model.params.gearset
         self.lines = excitation_lines(g, identifier.ppr, sun=True, planet=True)
-        if data.size < self.lines:
+        turn = identifier.ppr * g.planet_teeth / g.ring_teeth  # a planet turn [lines]
+        if data.size < MIN_PLANET_TURNS * turn:
             raise ValueError(
-                f"the record's {data.size} intervals are fewer than the planet's period of "
-                f"{self.lines} lines ({self.lines / identifier.ppr:g} carrier turns)"
+                f"the record's {data.size} intervals hold fewer than {MIN_PLANET_TURNS} of the "
+                f"planet's turns relative to the carrier ({turn:.6g} lines each)"
             )
-        average = data.periodic_average(self.lines)
+        average = data.periodic_average(self.lines, partial=True)
         paired = paired_scatter_noise(data, average)
-        if paired is None:
-            raise ValueError(
-                f"the record's {data.size} intervals repeat too few phases of the planet's "
-                f"period of {self.lines} lines to measure the noise (100 needed)"
-            )
-        paired = max(paired, 1e-12 * float(np.mean(data.speed)))
-        super().__init__(identifier, average, min(noise, paired), floor, {}, progress)
+        # a record shorter than the planet's period: the sun period's scatter, which holds
+        # a planet's fault as noise, is all there is (an upper bound: conservative intervals)
+        self.noise_source = "the sun period's scatter" if paired is None else "paired phases"
+        if paired is not None:
+            noise = min(noise, max(paired, 1e-12 * float(np.mean(data.speed))))
+        super().__init__(identifier, average, noise, floor, {}, progress)
         self.prediction = identifier.gear_prediction("planet")
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
         self.severe_note = None  # the severe starts' (:mod:`.severe_faults`), after fit()
 
-    def fit(self, healthy, others=()) -> tuple:
-        """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score;
-        ``others``, the sun's candidates over the planet's period, decide whether the severe
-        starts are tried (:mod:`.severe_faults`)."""
+    def scores(self, healthy) -> list:
+        """Every ``(planet, tooth score)`` against ``healthy``'s residual, the largest
+        linearised chi-square gain first (:func:`.starts.tooth_scores`)."""
         g = self.identifier.model.params.gearset
         res = self.residuals(healthy.unknowns, healthy.values)
         theta = res.problem.theta_of(healthy.values)
@@ -113,7 +117,15 @@ class PlanetLadder(Ladder):
         for planet in range(self.planets):
             for sc in tooth_scores(res, theta, jacobian, range(g.planet_teeth), "planet", planet):
                 scores.append((planet, sc))
-        scores.sort(key=lambda item: -item[1].chi2_decrease)
+        return sorted(scores, key=lambda item: -item[1].chi2_decrease)
+
+    def fit(self, healthy, others=(), scores=None) -> tuple:
+        """The planet fault's fit from ``healthy``'s values, and every (planet, tooth) score
+        (:meth:`scores`, computed unless given); ``others``, the sun's candidates over the
+        planet's period, decide whether the severe starts are tried
+        (:mod:`.severe_faults`)."""
+        g = self.identifier.model.params.gearset
+        scores = self.scores(healthy) if scores is None else scores
         top = scores[0][1].chi2_decrease
         chosen = [(i, sc) for i, sc in scores if sc.loss > 0 and sc.chi2_decrease >= 0.25 * top]
         chosen = chosen[: self.settings.fault_candidates] or scores[:1]
@@ -233,14 +245,9 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
     except ValueError as error:
         notes["planet_candidates"] = f"not fitted: {error}"
         return None
-    if data.size < lines:
-        notes["planet_candidates"] = (
-            f"not fitted: the record's {data.size} intervals are fewer than the planet's "
-            f"period of {lines} lines ({lines / identifier.ppr:g} carrier turns)"
-        )
-        return None
     ratio, threshold = scatter_excess(data, lines, identifier.lines)
-    if not ratio > threshold:
+    short = math.isnan(ratio)  # no planet period and a hundred intervals: no such test
+    if not short and not ratio > threshold:
         notes["planet_candidates"] = (
             f"not fitted: intervals a sun period apart differ {ratio:.4g} times as much as "
             f"intervals a planet period ({lines} lines) apart (a planet's fault would raise it "
@@ -254,7 +261,19 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
         return None
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
-    fit, _ = ladder.fit(rescored["healthy"], rescored.values())
+    scores = None
+    if short and rescored["healthy"].converged:  # not tested for a planet signal: scored
+        scores = ladder.scores(rescored["healthy"])
+        gain = scores[0][1].chi2_decrease
+        if cannot_win(rescored, {"healthy": gain}, identifier.settings.criterion):
+            notes["planet_candidates"] = (
+                f"not fitted: the record's {data.size} lines are too few to test for a "
+                f"planet-periodic signal (a planet period of {lines} and 100 more), and the "
+                f"best planet tooth would lower chi-square by {gain:.4g} (linearised), too "
+                "little for a planet's fault to beat the sun's candidates"
+            )
+            return None
+    fit, _ = ladder.fit(rescored["healthy"], rescored.values(), scores)
     if ladder.severe_note is not None:
         notes["severe_planet_fault"] = ladder.severe_note
     fits = {"planet fault": fit}
@@ -271,6 +290,10 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
     notes["planet_candidates"] = (
         f"fitted over the planet's period of {lines} lines (intervals a sun period apart "
         f"differ {ratio:.4g} times as much as a planet period apart)"
+        if not short
+        else f"fitted over the record's {data.size} lines of the planet's period of {lines} "
+        f"(too short to test for a planet-periodic signal first), with the noise of "
+        f"{ladder.noise_source}"
     )
     return PlanetOutcome(fits, rescored, verdict, evidence, planet, ladder)
 

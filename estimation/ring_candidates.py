@@ -105,7 +105,7 @@ def sun_fits_over(identifier, fits: dict, average, noise: float, floor: float) -
         raise ValueError(
             f"{average.lines} lines do not hold whole sun periods of {identifier.lines}"
         )
-    weights = 1.0 / np.sqrt(noise**2 / average.counts + floor**2)
+    weights = average.weights(noise, floor)
     out = {}
     for name, fit in fits.items():
         p = np.array([fit.values[n] for n in PARAMETER_NAMES])
@@ -119,7 +119,7 @@ def sun_fits_over(identifier, fits: dict, average, noise: float, floor: float) -
             chi_square=chi2,
             rss=rss,
             residual_rms=math.sqrt(rss / fit.n_samples),
-            statistic_samples=average.lines,
+            statistic_samples=average.observed,
         )
     return out
 

@@ -32,6 +32,23 @@ def test_intervals_belong_to_the_line_that_ends_them():
     assert average.within_sum_of_squares == pytest.approx(0.0, abs=1e-20)
 
 
+def test_a_record_shorter_than_the_period_averages_the_phases_it_reaches():
+    # lines 6..8 of a 10-line period, 2, 3 and 4 rad/s: one interval each, the rest unseen
+    data = MeasuredIAS(np.array([2.0, 3.0, 4.0]), np.array([6, 7, 8]), 100)
+    average = data.periodic_average(10, partial=True)
+    assert average.counts.tolist() == [0, 0, 0, 0, 0, 0, 1, 1, 1, 0]
+    assert average.mean.tolist() == [0, 0, 0, 0, 0, 0, 2.0, 3.0, 4.0, 0]
+    assert average.observed == 3 and average.periods == 1.0
+    # 1 / sqrt(0.5^2 / 1 + 0.1^2) where an interval is, nothing where none is
+    weights = average.weights(0.5, 0.1)
+    np.testing.assert_allclose(weights[6:9], 1.0 / math.sqrt(0.26))
+    assert np.count_nonzero(weights) == 3
+    # a whole average's weights: sigma of a mean of c intervals, 2 and 3 here
+    whole = MeasuredIAS(np.ones(10), np.arange(6, 16), 100).periodic_average(4)
+    expected = [math.sqrt(2) / 0.3] * 2 + [math.sqrt(3) / 0.3] * 2
+    np.testing.assert_allclose(whole.weights(0.3), expected)
+
+
 def test_bad_values_are_echoed():
     with pytest.raises(ValueError, match=r"speed\[1\]=-1.0"):
         MeasuredIAS(np.array([1.0, -1.0]), np.array([1, 2]), 100)

@@ -189,6 +189,31 @@ def test_a_planet_candidate_that_cannot_be_built_is_said_not_raised(identifier, 
 
 
 @pytest.mark.slow
+def test_the_shipped_planet_fault_as_recorded_is_found_at_the_planet():
+    """The shipped scenario's 5 turns are shorter than the planet's period (7.75 turns): no
+    phase of it repeats, so the record's own average is fitted, with the sun period's
+    scatter for the noise. Before, the planet's candidate was not fitted and this record
+    read a 0.02 loss on a ring tooth at 1.42 times the noise (a held-out draw)."""
+    over = {
+        "encoder.ias_noise_rad_per_s": 0.0025,
+        "encoder.timing_jitter_ns": 6,
+        "condition.planet_fault.planet": 2,
+        "condition.planet_fault.tooth": 19,
+        "condition.planet_fault.stiffness_loss": 0.23,
+    }
+    scenario = planetias.load_scenario("paper/planet_fault", over)
+    assert scenario.simulation.carrier_revolutions == 5.0  # as shipped (Fig. 9's length)
+    doc = planetias.identify(planetias.record(scenario, seed=23), "paper/healthy").to_dict()
+    assert doc["verdict"] == "localized fault"
+    assert doc["fault_location"] == "planet"
+    assert doc["fault_tooth"] == 19  # counted on whichever planet (a symmetric carrier)
+    loss = doc["tooth_stiffness_loss"]
+    assert abs(loss["value"] - 0.23) < 0.03
+    assert loss["ci95"][0] <= 0.23 <= loss["ci95"][1]
+    assert "too short to test" in doc["identification_notes"]["planet_candidates"]
+
+
+@pytest.mark.slow
 def test_a_planet_fault_beside_an_eccentricity_is_both_at_the_planet(monkeypatch):
     """Also: the joint fit starts on the eccentricity's phase branch it ends on. The sun's
     fit tells the phase modulo 120 deg only, and beside planet 0's tooth (the carrier cannot
