@@ -261,8 +261,11 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
         return None
     sun = {k: fits[k] for k in ("healthy", "localized fault", "eccentricity", "both") if k in fits}
     rescored = sun_fits_over(identifier, sun, ladder.average, ladder.noise, ladder.floor)
+    if not rescored["healthy"].converged:  # its start
+        notes["planet_candidates"] = "not fitted: the healthy fit did not converge"
+        return None
     scores = None
-    if short and rescored["healthy"].converged:  # not tested for a planet signal: scored
+    if short:  # not tested for a planet-periodic signal: scored instead
         scores = ladder.scores(rescored["healthy"])
         gain = scores[0][1].chi2_decrease
         if cannot_win(rescored, {"healthy": gain}, identifier.settings.criterion):
