@@ -37,6 +37,7 @@ from planetias.model.fault_timing import excitation_lines
 
 from .beside_starts import beside_starts
 from .candidates import Ladder, Start
+from .fit import PeriodicResiduals
 from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
 from .ring_candidates import cannot_win, criterion_of, sun_fits_over
@@ -105,17 +106,32 @@ class PlanetLadder(Ladder):
         self.prediction = identifier.gear_prediction("planet")
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
         self.severe_note = None  # the severe starts' (:mod:`.severe_faults`), after fit()
+        self._base = None  # (healthy fit, residuals, theta, Jacobian) the scores are made at
 
-    def scores(self, healthy) -> list:
-        """Every ``(planet, tooth score)`` against ``healthy``'s residual, the largest
-        linearised chi-square gain first (:func:`.starts.tooth_scores`)."""
+    def scores(self, healthy, planets=None) -> list:
+        """Every ``(planet, tooth score)`` of ``planets`` (default: every planet told
+        apart) against ``healthy``'s residual, the largest linearised chi-square gain first
+        (:func:`.starts.tooth_scores`)."""
         g = self.identifier.model.params.gearset
-        res = self.residuals(healthy.unknowns, healthy.values)
-        theta = res.problem.theta_of(healthy.values)
-        jacobian = res.jacobian(theta)
+        if self._base is None or self._base[0] is not healthy:
+            res = self.residuals(healthy.unknowns, healthy.values)
+            theta = res.problem.theta_of(healthy.values)
+            # a healthy orbit repeats every sun period: its residual and Jacobian are the
+            # sun's prediction repeated (the planet period's grid is for the teeth alone)
+            repeated = PeriodicResiduals(
+                res.problem,
+                RepeatedPrediction(self.identifier.prediction, self.lines),
+                self.average,
+                self.noise,
+                self.floor,
+            )
+            base = (repeated.residuals(theta), repeated.jacobian(theta))
+            self._base = (healthy, res, theta, *base)
+        _, res, theta, residual, jacobian = self._base
         scores = []
-        for planet in range(self.planets):
-            for sc in tooth_scores(res, theta, jacobian, range(g.planet_teeth), "planet", planet):
+        teeth = range(g.planet_teeth)
+        for planet in range(self.planets) if planets is None else planets:
+            for sc in tooth_scores(res, theta, jacobian, teeth, "planet", planet, residual):
                 scores.append((planet, sc))
         return sorted(scores, key=lambda item: -item[1].chi2_decrease)
 
@@ -163,6 +179,27 @@ class PlanetLadder(Ladder):
         placed["planet_fault_loss"] = min(max(placed["planet_fault_loss"], 0.02), 0.9)
         starts = beside_starts(self, fault, ecc, placed, representative=self.planets == 1)
         return self.run("planet fault and eccentricity", starts)
+
+
+class RepeatedPrediction:
+    """A sun-periodic ``prediction`` read over ``lines`` (whole sun periods): its IAS and
+    Jacobian repeated, for an orbit that does not change over the longer period."""
+
+    def __init__(self, prediction, lines: int):
+        self.repeats, rest = divmod(int(lines), prediction.lines)
+        if rest:
+            raise ValueError(f"{lines} lines are not whole sun periods of {prediction.lines}")
+        self.prediction = prediction
+        self.lines = int(lines)
+
+    def ias(self, p, encoder_offset):
+        """The IAS by phase over ``lines`` [rad/s]."""
+        return np.tile(self.prediction.ias(p, encoder_offset), self.repeats)
+
+    def jacobian(self, p, encoder_offset, directions):
+        """``(ias, d ias / d direction)`` by phase over ``lines``."""
+        ias, derivative = self.prediction.jacobian(p, encoder_offset, directions)
+        return np.tile(ias, self.repeats), np.tile(derivative, (self.repeats, 1))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -265,8 +302,10 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
         notes["planet_candidates"] = "not fitted: the healthy fit did not converge"
         return None
     scores = None
-    if short:  # not tested for a planet-periodic signal: scored instead
-        scores = ladder.scores(rescored["healthy"])
+    if short:  # not tested for a planet-periodic signal: planet 0's teeth scored instead
+        # (a carrier's position errors of a few hundredths of a degree barely part a tooth
+        # of planet 0 from the same tooth of another planet: a third of the work)
+        scores = ladder.scores(rescored["healthy"], planets=(0,))
         gain = scores[0][1].chi2_decrease
         if cannot_win(rescored, {"healthy": gain}, identifier.settings.criterion):
             notes["planet_candidates"] = (
@@ -276,6 +315,9 @@ def planet_outcome(identifier, data, fits: dict, noise: float, floor: float, not
                 "little for a planet's fault to beat the sun's candidates"
             )
             return None
+        if ladder.planets > 1:  # every planet's teeth for the starts
+            others = ladder.scores(rescored["healthy"], planets=range(1, ladder.planets))
+            scores = sorted(scores + others, key=lambda item: -item[1].chi2_decrease)
     fit, _ = ladder.fit(rescored["healthy"], rescored.values(), scores)
     if ladder.severe_note is not None:
         notes["severe_planet_fault"] = ladder.severe_note

@@ -91,13 +91,14 @@ def project_out(vectors: np.ndarray, basis: np.ndarray | None) -> np.ndarray:
 
 
 def tooth_scores(
-    res, theta, jacobian, teeth, gear: str = "sun", planet: int = 0
+    res, theta, jacobian, teeth, gear: str = "sun", planet: int = 0, residual=None
 ) -> list[ToothScore]:
     """Score a fault on each of ``teeth`` of ``gear`` (``sun``, ``ring``, or ``planet``:
     planet number ``planet``'s teeth) against the residual of the fit ``res`` at ``theta``.
 
     The signatures are exact derivatives at the fit's parameters (its own loss, usually zero,
-    and eccentricity); ``jacobian`` is the fit's, whose columns are projected out.
+    and eccentricity); ``jacobian`` is the fit's, whose columns are projected out, and
+    ``residual`` its weighted residual where already had (default ``res.residuals(theta)``).
     """
     p, encoder_offset, _ = res.problem.model_parameters(theta)
     excitation = res.prediction.model.excitation
@@ -128,7 +129,8 @@ def tooth_scores(
     directions = [StiffnessDirection(f"{gear} loss at tooth {t}", change(t)) for t in teeth]
     _, derivative = res.prediction.jacobian(p, encoder_offset, directions)
     signatures = res.weights[:, None] * derivative
-    r = project_out(res.residuals(theta)[:, None], jacobian)[:, 0]
+    residual = res.residuals(theta) if residual is None else residual
+    r = project_out(np.asarray(residual)[:, None], jacobian)[:, 0]
     projected = project_out(signatures, jacobian)
     scores = []
     for i, tooth in enumerate(teeth):

@@ -171,6 +171,34 @@ def test_the_noise_over_the_planets_period_ignores_what_repeats_over_it():
     assert abs(paired_scatter_noise(planet, average) / 2e-3 - 1.0) < 0.05
 
 
+def test_a_healthy_orbit_over_the_planet_period_is_the_sun_s_repeated(identifier):
+    """The planet's tooth scores start from the healthy fit's residual and Jacobian over the
+    planet's period: the sun's prediction repeated, checked against the planet period's own
+    grid (another discretisation, read by its collocation polynomials). A record shorter
+    than the period, as the shipped 5-turn scenario's, weighs the phases it holds."""
+    from planetias.estimation.fit import PeriodicResiduals
+    from planetias.estimation.planet_candidates import PlanetLadder, RepeatedPrediction
+
+    data = _record(lambda k: 1e-3 * np.cos(2 * np.pi * k * 12 / 2500), lines=12_500)
+    ladder = PlanetLadder(identifier, data, 2e-3, 0.0)
+    values = identifier.reference(data)
+    res = ladder.residuals(identifier.settings.nuisance, values)
+    theta = res.problem.theta_of(values)
+    repeated = PeriodicResiduals(
+        res.problem, RepeatedPrediction(identifier.prediction, ladder.lines),
+        ladder.average, ladder.noise, ladder.floor,
+    )  # fmt: skip
+    held = ladder.average.counts > 0
+    assert np.count_nonzero(held) == 12_500 and ladder.average.observed == 12_500
+    grid, tiled = res.jacobian(theta), repeated.jacobian(theta)
+    assert not np.any(grid[~held]) and not np.any(tiled[~held])
+    scale = np.max(np.abs(grid), axis=0)
+    assert np.all(np.max(np.abs(tiled - grid), axis=0) < 1e-5 * scale)
+    r_grid, r_tiled = res.residuals(theta), repeated.residuals(theta)
+    assert np.max(np.abs(r_tiled - r_grid)) < 1e-5 * np.max(np.abs(r_grid))  # 3.1e-6
+    # (measured: columns 0.9-5.5e-6 apart; a phase shift of one line puts them 0.9-2 apart)
+
+
 def test_a_planet_candidate_that_cannot_be_built_is_said_not_raised(identifier, monkeypatch):
     """Where the planet's ladder cannot be had (its noise, or a planet period's grid that
     does not resolve), identify goes on with the other gears and says why."""
