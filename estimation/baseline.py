@@ -427,8 +427,15 @@ class BaselineFitter:
         # from the scenario's values the start is 200 times it (the realistic gearbox P's,
         # benchmarks/baseline.py), and the start's rule crept 60 iterations at 0.02 a step
         expected = self.lines * len(records) + n
+        # the trust region's units, by measurement (docs/performance.md section 9): with
+        # the planets' positions among the values, their prior's units (x_scale 1; scaled
+        # by the Jacobian's columns the realistic gearbox P crept 62 Jacobians where these
+        # take 34, and R ended with its pin 4.2 deviations off); without them the columns'
+        # (in prior units the paper's gearbox A crept along its exchangeable pair and
+        # stopped unconverged at 60 evaluations)
+        scale = 1.0 if any(is_position_error(t) for t in tuned) else "jac"
         return solve(
-            _Residuals(), theta0, self.settings.solver, callback, x_scale="jac", expected=expected
+            _Residuals(), theta0, self.settings.solver, callback, x_scale=scale, expected=expected
         )
 
     def _cycle_lines(self) -> float:

@@ -216,12 +216,21 @@ def solve(
     span = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
     x0 = np.clip(np.asarray(theta0, dtype=float), lower + 1e-10 * span, upper - 1e-10 * span)
     count = {"jacobians": 0}
+    recent = {}  # the last few residuals by their point: the progress's cost at no evaluation
+
+    def residuals(theta):
+        r = res.residuals(theta)
+        recent[np.asarray(theta, dtype=float).tobytes()] = r
+        while len(recent) > 4:
+            recent.pop(next(iter(recent)))
+        return r
 
     def jacobian(theta):
         count["jacobians"] += 1
         jac = res.jacobian(theta)
         if callback is not None:
-            r = res.residuals(theta)
+            r = recent.get(np.asarray(theta, dtype=float).tobytes())
+            r = res.residuals(theta) if r is None else r
             callback(count["jacobians"], 0.5 * float(r @ r))
         return jac
 
@@ -241,7 +250,7 @@ def solve(
             time.perf_counter() - began,
         )
     result = least_squares(
-        res.residuals,
+        residuals,
         x0,
         jac=jacobian,
         bounds=(lower, upper) if method != "lm" else (-np.inf, np.inf),

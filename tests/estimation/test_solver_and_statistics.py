@@ -63,6 +63,23 @@ def test_statistical_stop_leaves_less_than_the_tolerance_to_gain():
     assert 2.0 * (out.cost - best.cost) < 0.01
 
 
+def test_the_progress_reports_each_iterate_s_cost_without_evaluating_again():
+    """The cost shown after each Jacobian is the residuals' at that point, taken from the
+    evaluation the solver made there (a model evaluation is the expensive part: 0.33 s on
+    the realistic set), not from another."""
+    res = exponential(noise_seed=4, scale=0.01)
+    calls, shown = [], []
+    inner = res.residuals
+    res.residuals = lambda z: calls.append(np.array(z)) or inner(z)
+    out = solve(res, np.array([0.5, 4.0]), EXACT, lambda i, cost: shown.append(cost))
+    assert out.converged and len(shown) == out.iterations >= 3
+    assert len(calls) == out.evaluations + 1  # the start's check and the solver's own
+    # each shown cost is that of a point the solver evaluated (by hand: 0.5 |r|^2)
+    costs = {round(0.5 * float(inner(z) @ inner(z)), 9) for z in calls}
+    assert all(round(c, 9) in costs for c in shown)
+    assert shown[-1] == pytest.approx(out.cost, rel=1e-12)
+
+
 def test_bounds_hold_and_an_active_bound_still_converges():
     res = exponential(lower=(0.0, 0.0), upper=(1.5, 5.0))
     out = solve(res, np.array([0.5, 1.0]), EXACT)
