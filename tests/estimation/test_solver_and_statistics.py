@@ -65,8 +65,7 @@ def test_statistical_stop_leaves_less_than_the_tolerance_to_gain():
 
 def test_the_progress_reports_each_iterate_s_cost_without_evaluating_again():
     """The cost shown after each Jacobian is the residuals' at that point, taken from the
-    evaluation the solver made there (a model evaluation is the expensive part: 0.33 s on
-    the realistic set), not from another."""
+    evaluation the solver made there, not from another call of the residuals."""
     res = exponential(noise_seed=4, scale=0.01)
     calls, shown = [], []
     inner = res.residuals
