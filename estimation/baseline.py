@@ -82,6 +82,11 @@ class _Record:
         self.reference_speed = self.speed
 
 
+ADEQUATE_CHI_SQUARE = 1.5**2
+"""A fit whose chi-square exceeds the expected one by more than this factor (1.5 times the
+noise, the identification's adequacy) is refitted in the other units [-]."""
+
+
 class BaselineFitter:
     """The baseline machinery of one scenario's gear set.
 
@@ -428,15 +433,22 @@ class BaselineFitter:
         # benchmarks/baseline.py), and the start's rule crept 60 iterations at 0.02 a step
         expected = self.lines * len(records) + n
         # the trust region's units, by measurement (docs/performance.md section 9): with
-        # the planets' positions among the values, their prior's units (x_scale 1; scaled
-        # by the Jacobian's columns the realistic gearbox P crept 62 Jacobians where these
-        # take 34, and R ended with its pin 4.2 deviations off); without them the columns'
-        # (in prior units the paper's gearbox A crept along its exchangeable pair and
-        # stopped unconverged at 60 evaluations)
-        scale = 1.0 if any(is_position_error(t) for t in tuned) else "jac"
-        return solve(
-            _Residuals(), theta0, self.settings.solver, callback, x_scale=scale, expected=expected
-        )
+        # the planets' positions among the values, their prior's units first (x_scale 1;
+        # scaled by the Jacobian's columns the realistic gearbox P crept 62 Jacobians where
+        # these take 34, and R ended with its pin 4.2 deviations off), the columns' where
+        # that fit stops unconverged or far from the noise (the paper's gearbox B did, at 11
+        # and 21 times it); without positions the columns' alone (in prior units the
+        # paper's gearbox A crept along its exchangeable pair, unconverged at 60)
+        problem = _Residuals()
+        if not any(is_position_error(t) for t in tuned):
+            return solve(problem, theta0, self.settings.solver, callback, "jac", expected=expected)
+        first = solve(problem, theta0, self.settings.solver, callback, 1.0, expected=expected)
+        if first.converged and 2.0 * first.cost <= ADEQUATE_CHI_SQUARE * expected:
+            return first
+        log.info("baseline %s: refitted in the Jacobian's units (%s)", stage, first.message)
+        other = solve(problem, theta0, self.settings.solver, callback, "jac", expected=expected)
+        kept = min((first, other), key=lambda o: (not o.converged, o.cost))
+        return dataclasses.replace(kept, iterations=first.iterations + other.iterations)
 
     def _cycle_lines(self) -> float:
         """Encoder lines in one mesh cycle [-]."""

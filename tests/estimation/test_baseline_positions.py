@@ -85,6 +85,42 @@ def test_the_positions_are_fitted_only_when_asked_for():
     assert asked.candidates[-2:] == ("planet_1_position_error", "planet_2_position_error")
 
 
+def test_a_positions_fit_far_from_the_noise_is_refitted_in_the_jacobian_s_units(monkeypatch):
+    """Where the positions are fitted the trust region is in the values' prior units
+    first; a fit that stops unconverged there (the paper's gearbox B did, at 11 and 21 times
+    the noise) is done again in the Jacobian's units, the better kept, and both counted."""
+    from planetias.estimation import BaselineFitter
+    from planetias.estimation import baseline as module
+    from planetias.estimation.fit import FitOutcome
+
+    scenario = load_scenario_plain("paper/healthy")
+    fitter = BaselineFitter(
+        scenario.parameters, scenario.simulation, 2500, BaselineSettings(positions=True)
+    )
+    scales = []
+
+    def outcome(converged, cost, iterations):
+        return FitOutcome(np.zeros(3), np.zeros(2), None, cost, converged, "", iterations, 1, 0.0)
+
+    def fake(res, theta0, settings, callback, x_scale, expected=None):
+        scales.append(x_scale)
+        return outcome(False, 9e4, 60) if x_scale == 1.0 else outcome(True, 700.0, 40)
+
+    monkeypatch.setattr(module, "solve", fake)
+    records = [object(), object()]
+    kept = fitter._solve(("planet_1_position_error",), np.zeros(5), records, None, "fit 1")
+    assert scales == [1.0, "jac"] and kept.converged and kept.iterations == 100
+    scales.clear()  # an adequate fit in prior units is kept as it is
+    near = 0.55 * (2 * fitter.lines + 1)  # half a chi-square 1.1 times the expected
+    fake_ok = lambda *a, **k: scales.append(a[4]) or outcome(True, near, 30)  # noqa: E731
+    monkeypatch.setattr(module, "solve", fake_ok)
+    assert fitter._solve(("planet_1_position_error",), np.zeros(5), records, None, "s").cost
+    assert scales == [1.0]
+    scales.clear()  # without positions: the Jacobian's units alone
+    fitter._solve(("sun_inertia",), np.zeros(5), records, None, "s")
+    assert scales == ["jac"]
+
+
 def test_names_and_branches_are_checked():
     assert BaselineSettings(candidates=("planet_2_position_error",)).candidates == (
         "planet_2_position_error",
