@@ -20,6 +20,14 @@ signal is also why the sun's noise estimate is too large on a planet fault (4.25
 2.84e-3 rad/s over the planet's period for a 0.27 loss at 0.002 rad/s and 10 ns, where the
 encoder's artefacts alone give 2.8e-3), and why the sun's candidates read it ``healthy``.
 
+A record shorter than the planet's period and a hundred lines (the shipped scenarios' 5
+turns) cannot be tested that way: its own lines are averaged over the period (the phases it
+does not reach weigh nothing), the noise is the sun period's scatter (an upper bound, which
+holds the planet's signal), and planet 0's linearised tooth scores against the healthy fit
+stand in for the test (:func:`.ring_candidates.cannot_win`, as for the ring). The healthy
+fit's residual and Jacobian there are the sun's prediction repeated
+(:class:`RepeatedPrediction`).
+
 The noise is the scatter of the phases that hold two intervals. On identical, equally spaced
 planets the carrier cannot tell which planet is faulty (planet ``i``'s tooth ``t`` is planet
 0's, seen ``psi_i`` later); there planet 0's teeth are scored and fitted, and the planet is
@@ -106,7 +114,8 @@ class PlanetLadder(Ladder):
         self.prediction = identifier.gear_prediction("planet")
         self.planets = 1 if identifier.carrier_symmetric else int(g.planets)
         self.severe_note = None  # the severe starts' (:mod:`.severe_faults`), after fit()
-        self._base = None  # (healthy fit, residuals, theta, Jacobian) the scores are made at
+        # (healthy fit, its residuals object, theta, residual, Jacobian) the scores start from
+        self._base = None
 
     def scores(self, healthy, planets=None) -> list:
         """Every ``(planet, tooth score)`` of ``planets`` (default: every planet told
