@@ -59,6 +59,7 @@ from .fit import solve
 from .prediction import PeriodicPrediction
 from .preparation import FACTOR_GRID, FACTOR_RANGE, check_gear_set, coarse_search, model_floor
 from .recording_quality import RecordingError, assess_recording
+from .settings import ADEQUACY_THRESHOLD
 
 __all__ = ["BaselineFitter"]
 
@@ -80,11 +81,6 @@ class _Record:
 
     def __post_init__(self) -> None:
         self.reference_speed = self.speed
-
-
-ADEQUATE_CHI_SQUARE = 1.5**2
-"""A fit whose chi-square exceeds the expected one by more than this factor (1.5 times the
-noise, the identification's adequacy) is refitted in the other units [-]."""
 
 
 class BaselineFitter:
@@ -443,7 +439,7 @@ class BaselineFitter:
         if not any(is_position_error(t) for t in tuned):
             return solve(problem, theta0, self.settings.solver, callback, "jac", expected=expected)
         first = solve(problem, theta0, self.settings.solver, callback, 1.0, expected=expected)
-        if first.converged and 2.0 * first.cost <= ADEQUATE_CHI_SQUARE * expected:
+        if first.converged and 2.0 * first.cost <= ADEQUACY_THRESHOLD**2 * expected:
             return first
         log.info("baseline %s: refitted in the Jacobian's units (%s)", stage, first.message)
         other = solve(problem, theta0, self.settings.solver, callback, "jac", expected=expected)

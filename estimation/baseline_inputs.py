@@ -85,12 +85,11 @@ class BaselineSettings:
         Divide a slow drift of the mean speed out of every recording first.
     positions : bool
         Fit the planets' position errors too (planets 1..N-1, :mod:`.baseline_positions`),
-        where the scenario's are not known. Off by default: on the realistic gearbox R,
-        whose positions are the scenario's, freeing them let the pin and the planet mass
-        move 4 of their standard deviations off the truth with the recordings explained as
-        well, and a later sun fault then read ``both`` (loss 0.274 for 0.3); on gearbox P,
-        whose planets are 0.05 deg off the scenario's, they are what explains its
-        recordings (docs/validation.md 11.3).
+        where the scenario's are not known; on gearbox P, whose planets are 0.05 deg off
+        the scenario's, they are what explains its recordings. Off by default: on the
+        paper's gearbox B the fit with them needs a second pass in other units, and A the
+        mirror's refit to hold them, and the default has not been measured on every family
+        (docs/validation.md 11.3, docs/performance.md section 9).
     """
 
     candidates: tuple | None = None

@@ -28,7 +28,7 @@ from planetias.model.period_collocation import PeriodCollocation
 
 from .prediction import RESOLUTION_TOLERANCE, by_phase, meaningful, model_direction
 
-__all__ = ["SUN_FIXED", "PlanetPeriodPrediction", "choose_steps_per_line"]
+__all__ = ["SUN_FIXED", "PlanetPeriodPrediction", "RepeatedPrediction", "choose_steps_per_line"]
 
 SUN_FIXED = (
     "stiffness_loss",
@@ -191,3 +191,24 @@ def choose_steps_per_line(prediction: PlanetPeriodPrediction, tolerance=RESOLUTI
         f"mean speed with up to {tried[-1]} steps a line (the last refinement "
         f"changed it by {error:.3g} rad/s rms)"
     )
+
+
+class RepeatedPrediction:
+    """A sun-periodic ``prediction`` read over ``lines`` (whole sun periods): its IAS and
+    Jacobian repeated, for an orbit that does not change over the longer period."""
+
+    def __init__(self, prediction, lines: int):
+        self.repeats, rest = divmod(int(lines), prediction.lines)
+        if rest:
+            raise ValueError(f"{lines} lines are not whole sun periods of {prediction.lines}")
+        self.prediction = prediction
+        self.lines = int(lines)
+
+    def ias(self, p, encoder_offset):
+        """The IAS by phase over ``lines`` [rad/s]."""
+        return np.tile(self.prediction.ias(p, encoder_offset), self.repeats)
+
+    def jacobian(self, p, encoder_offset, directions):
+        """``(ias, d ias / d direction)`` by phase over ``lines``."""
+        ias, derivative = self.prediction.jacobian(p, encoder_offset, directions)
+        return np.tile(ias, self.repeats), np.tile(derivative, (self.repeats, 1))

@@ -26,7 +26,7 @@ does not reach weigh nothing), the noise is the sun period's scatter (an upper b
 holds the planet's signal), and planet 0's linearised tooth scores against the healthy fit
 stand in for the test (:func:`.ring_candidates.cannot_win`, as for the ring). The healthy
 fit's residual and Jacobian there are the sun's prediction repeated
-(:class:`RepeatedPrediction`).
+(:class:`.period_prediction.RepeatedPrediction`).
 
 The noise is the scatter of the phases that hold two intervals. On identical, equally spaced
 planets the carrier cannot tell which planet is faulty (planet ``i``'s tooth ``t`` is planet
@@ -46,6 +46,7 @@ from planetias.model.fault_timing import excitation_lines
 from .beside_starts import beside_starts
 from .candidates import Ladder, Start
 from .fit import PeriodicResiduals
+from .period_prediction import RepeatedPrediction
 from .reporting import condition_estimates
 from .result import CandidateFit, Estimate
 from .ring_candidates import cannot_win, criterion_of, sun_fits_over
@@ -188,27 +189,6 @@ class PlanetLadder(Ladder):
         placed["planet_fault_loss"] = min(max(placed["planet_fault_loss"], 0.02), 0.9)
         starts = beside_starts(self, fault, ecc, placed, representative=self.planets == 1)
         return self.run("planet fault and eccentricity", starts)
-
-
-class RepeatedPrediction:
-    """A sun-periodic ``prediction`` read over ``lines`` (whole sun periods): its IAS and
-    Jacobian repeated, for an orbit that does not change over the longer period."""
-
-    def __init__(self, prediction, lines: int):
-        self.repeats, rest = divmod(int(lines), prediction.lines)
-        if rest:
-            raise ValueError(f"{lines} lines are not whole sun periods of {prediction.lines}")
-        self.prediction = prediction
-        self.lines = int(lines)
-
-    def ias(self, p, encoder_offset):
-        """The IAS by phase over ``lines`` [rad/s]."""
-        return np.tile(self.prediction.ias(p, encoder_offset), self.repeats)
-
-    def jacobian(self, p, encoder_offset, directions):
-        """``(ias, d ias / d direction)`` by phase over ``lines``."""
-        ias, derivative = self.prediction.jacobian(p, encoder_offset, directions)
-        return np.tile(ias, self.repeats), np.tile(derivative, (self.repeats, 1))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -52,6 +52,7 @@ from planetias.model.fault_timing import excitation_lines, ring_tooth_offsets
 from .beside_starts import beside_starts
 from .candidates import RING_CANDIDATES, Ladder, Start
 from .data import period_scatter_noise
+from .period_prediction import RepeatedPrediction
 from .reporting import condition_estimates
 from .result import Estimate
 from .severe_faults import severe_fault_start, the_better_fit
@@ -100,17 +101,12 @@ def sun_fits_over(identifier, fits: dict, average, noise: float, floor: float) -
     (their prediction repeated; module notes), weighed as :class:`.fit.PeriodicResiduals`
     does with ``noise`` and ``floor`` [rad/s]: the fits' values, a new ``chi_square``,
     ``rss``, ``statistic_samples``."""
-    repeats, rest = divmod(average.lines, identifier.lines)
-    if rest:
-        raise ValueError(
-            f"{average.lines} lines do not hold whole sun periods of {identifier.lines}"
-        )
+    repeated = RepeatedPrediction(identifier.prediction, average.lines)
     weights = average.weights(noise, floor)
     out = {}
     for name, fit in fits.items():
         p = np.array([fit.values[n] for n in PARAMETER_NAMES])
-        predicted = identifier.prediction.ias(p, fit.values["encoder_offset"])
-        predicted = np.tile(predicted + fit.values["ias_offset"], repeats)
+        predicted = repeated.ias(p, fit.values["encoder_offset"]) + fit.values["ias_offset"]
         difference = predicted - average.mean
         chi2 = float(np.sum((weights * difference) ** 2))
         rss = average.within_sum_of_squares + float(np.sum(average.counts * difference**2))

@@ -177,7 +177,8 @@ def test_a_healthy_orbit_over_the_planet_period_is_the_sun_s_repeated(identifier
     grid (another discretisation, read by its collocation polynomials). A record shorter
     than the period, as the shipped 5-turn scenario's, weighs the phases it holds."""
     from planetias.estimation.fit import PeriodicResiduals
-    from planetias.estimation.planet_candidates import PlanetLadder, RepeatedPrediction
+    from planetias.estimation.period_prediction import RepeatedPrediction
+    from planetias.estimation.planet_candidates import PlanetLadder
 
     data = _record(lambda k: 1e-3 * np.cos(2 * np.pi * k * 12 / 2500), lines=12_500)
     ladder = PlanetLadder(identifier, data, 2e-3, 0.0)
